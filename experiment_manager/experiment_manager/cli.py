@@ -1,0 +1,6 @@
+"""Placeholder CLI."""
+
+
+def main(argv=None) -> int:
+    print('experiment: ready')
+    return 0

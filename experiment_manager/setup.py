@@ -1,0 +1,28 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'experiment_manager'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='Swarm chain-formation team',
+    maintainer_email='swarm@example.org',
+    description='Trials, recording, scoring, sweeps and plots.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'experiment = experiment_manager.cli:main',
+            'recorder = experiment_manager.recorder_node:main',
+        ],
+    },
+)

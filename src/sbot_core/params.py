@@ -1,0 +1,116 @@
+"""Every parameter of the source's Tables 3.3 and 4.1, in SI units, in one place.
+
+Names follow the source (`d_chain`, `g_ad`, ...). The ROS nodes declare one parameter per field
+with the same name; the headless runner and the sweeps build the same dataclasses.
+"""
+
+from dataclasses import asdict, dataclass, field, fields, replace
+import math
+
+STRATEGIES = ('static', 'aligning', 'moving')
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Controller parameters (source Table 3.3, plus the two probabilities of Chapter 4)."""
+
+    strategy: str = 'moving'
+    p_expl_to_chain: float = 0.01   # [1/step] condition 1
+    p_chain_to_expl: float = 0.01   # [1/step] condition 2
+    r_sbot: float = 0.059           # [m] s-bot radius (SPEC 4; the source says 5.9 cm)
+    d_camera: float = 0.50          # [m] camera sensing range
+    d_chain: float = 0.40           # [m] desired distance between neighbouring chain-members
+    d_expl: float = 0.15            # [m] desired distance explorer <-> chosen chain-member
+    d_lost: float = 0.10            # [m] desired distance of a lost robot to detected robots
+    d_merge: float = 0.03           # [m] gap below which two same-colour members merge
+    v_max: float = 0.075            # [m/s] maximum wheel ground speed
+    t_control: float = 0.1          # [s] control time step
+    g_ad: float = 5.0               # [1] gain, adjust distance
+    g_mp: float = 1.0               # [1] gain, move perpendicular (explorers)
+    g_mp_moving: float = 0.7        # [1] gain, move perpendicular of the moving last member (3.10)
+    g_ac: float = 1.0               # [1] gain, avoid collisions
+    g_al: float = 1.0               # [1] gain, align / adjust angle
+    g_merge: float = 1.0            # [1] gain, merge
+
+    def __post_init__(self) -> None:
+        validate_controller_params(self)
+
+    def with_(self, **changes) -> 'ControllerParams':
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+#: Names of ControllerParams fields that are distances or times and must be > 0.
+POSITIVE_CONTROLLER_FIELDS = ('r_sbot', 'd_camera', 'd_chain', 'd_expl', 'd_lost', 'd_merge',
+                              'v_max', 't_control')
+GAIN_FIELDS = ('g_ad', 'g_mp', 'g_mp_moving', 'g_ac', 'g_al', 'g_merge')
+PROBABILITY_FIELDS = ('p_expl_to_chain', 'p_chain_to_expl')
+
+
+def validate_controller_params(p: ControllerParams) -> None:
+    """Raise ValueError naming the first bad value."""
+    if p.strategy not in STRATEGIES:
+        raise ValueError(f'strategy must be one of {STRATEGIES}, not {p.strategy!r}')
+    for name in PROBABILITY_FIELDS:
+        value = getattr(p, name)
+        if not (0.0 <= value <= 1.0):
+            raise ValueError(f'{name} must be in [0, 1], not {value}')
+    for name in POSITIVE_CONTROLLER_FIELDS:
+        value = getattr(p, name)
+        if not (math.isfinite(value) and value > 0.0):
+            raise ValueError(f'{name} must be a finite value > 0, not {value}')
+    for name in GAIN_FIELDS:
+        value = getattr(p, name)
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ValueError(f'{name} must be a finite value >= 0, not {value}')
+
+
+@dataclass(frozen=True)
+class CameraNoise:
+    """Noise of the simulated camera (source 3.3.2: 'some noise is added to both the perception
+    of the distance and the colour'). Zero everywhere gives the exact geometry."""
+
+    range_sigma_rel: float = 0.02    # [1] Gaussian range noise, std as a fraction of the range
+    colour_flip_prob: float = 0.002  # [1] per seen bearing: colour misread as another LED colour
+
+
+@dataclass(frozen=True)
+class ProximityModel:
+    """The 16 lateral infra-red sensors (source 3.3.1)."""
+
+    count: int = 16                  # [1] sensors, evenly spaced, sensor 0 straight ahead
+    range: float = 0.05              # [m] surface-to-surface gap at which activation reaches 0
+    half_aperture: float = math.pi / 16  # [rad] half opening angle of each sensor's cone
+    noise_sigma: float = 0.01        # [1] additive Gaussian noise on the activation
+
+
+@dataclass(frozen=True)
+class WorldParams:
+    """World and experiment parameters (source Table 4.1, SPEC sections 4 and 6)."""
+
+    r_sbot: float = 0.059            # [m]
+    sbot_height: float = 0.06        # [m]
+    axle_length: float = 0.10        # [m] distance between the two lateral driven wheels
+    sbot_mass: float = 0.66          # [kg]
+    r_nest: float = 0.12             # [m] (Table 4.1)
+    r_prey: float = 0.12             # [m] same as the nest (source 5.1.1)
+    r_init: float = 0.50             # [m] robots start within this radius of the nest centre
+    d_camera: float = 0.50           # [m]
+    camera_bearings: int = 360       # [1]
+    v_max: float = 0.075             # [m/s] commands above are clipped
+    t_control: float = 0.1           # [s]
+    physics_substeps: int = 4        # [1] pybullet steps per control step
+    camera_noise: CameraNoise = field(default_factory=CameraNoise)
+    proximity: ProximityModel = field(default_factory=ProximityModel)
+
+
+T_EXP = 1000.0            # [s] duration of one experiment (Table 4.1)
+PROBABILITY_GRID = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)  # (4.1.1)
+PREY_CHAIN_LENGTHS = (3, 4, 5, 6, 7, 8)  # n of source 5.1.1
+PREY_DISTANCES = (1.80, 2.25, 2.70, 3.15, 3.60, 4.05)  # [m] SPEC section 4
+
+
+def controller_param_names() -> tuple[str, ...]:
+    return tuple(f.name for f in fields(ControllerParams))

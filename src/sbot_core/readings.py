@@ -1,0 +1,87 @@
+"""The sensor readings and the motor command exchanged between world, controller and ROS.
+
+These mirror swarm_interfaces CameraScan, Proximity and WheelSpeeds field for field, as numpy
+arrays of the messages' own element types (float32, uint8). The simulator produces them, the
+controller consumes them, and the ROS shells copy them into and out of messages unchanged, so a
+headless run and a ROS run see bit-identical numbers.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+#: The s-bot camera's bearing resolution: 360 bearings, one per degree (source 3.3.2).
+CAMERA_BEARINGS = 360
+CAMERA_ANGLE_INCREMENT = np.float32(2.0 * math.pi / CAMERA_BEARINGS)  # [rad]
+
+
+class InvalidReading(ValueError):
+    """A reading that cannot be used: the controller stops the wheels and reports it."""
+
+
+@dataclass(frozen=True)
+class CameraReading:
+    ranges: np.ndarray          # float32[n] [m], +inf where nothing is within range_max
+    colours: np.ndarray         # uint8[n], LedColour constants, NONE where nothing is seen
+    angle_min: float = 0.0      # [rad] bearing of index 0, counter-clockwise from the heading
+    angle_increment: float = float(CAMERA_ANGLE_INCREMENT)  # [rad]
+    range_max: float = 0.5      # [m] d_camera
+    step: int = 0               # control step index; 0 from a free-running driver
+    stamp_ns: int = 0           # acquisition time [ns] (sim time or wall time)
+
+    def validate(self, expected_increment: float = float(CAMERA_ANGLE_INCREMENT)) -> None:
+        """Raise InvalidReading when the scan is malformed (SPEC section 5)."""
+        n = len(self.ranges)
+        if n == 0:
+            raise InvalidReading('camera scan has no bearings')
+        if len(self.colours) != n:
+            raise InvalidReading(
+                f'camera scan has {n} ranges but {len(self.colours)} colours')
+        if not math.isfinite(self.angle_increment) or not math.isclose(
+                self.angle_increment, expected_increment, rel_tol=1e-4, abs_tol=1e-7):
+            raise InvalidReading(
+                f'camera angle_increment {self.angle_increment} rad, expected '
+                f'{expected_increment} rad')
+        if abs(n * self.angle_increment - 2.0 * math.pi) > 1e-3:
+            raise InvalidReading(
+                f'camera scan of {n} bearings x {self.angle_increment} rad does not cover 2 pi')
+        if not math.isfinite(self.angle_min) or not math.isfinite(self.range_max) \
+                or self.range_max <= 0.0:
+            raise InvalidReading('camera angle_min or range_max is not a finite number')
+        ranges = np.asarray(self.ranges)
+        if np.isnan(ranges).any():
+            raise InvalidReading('camera ranges contain NaN')
+        if (ranges < 0.0).any():
+            raise InvalidReading('camera ranges contain negative distances')
+        if (np.asarray(self.colours) > 6).any():
+            raise InvalidReading('camera colours contain an unknown LedColour code')
+
+
+@dataclass(frozen=True)
+class ProximityReading:
+    angles: np.ndarray          # float32[m] [rad] sensor directions relative to the heading
+    activations: np.ndarray     # float32[m] normed activation A_j in [0, 1]
+    step: int = 0
+    stamp_ns: int = 0
+
+    def validate(self) -> None:
+        if len(self.angles) != len(self.activations):
+            raise InvalidReading(
+                f'proximity has {len(self.angles)} angles but {len(self.activations)} '
+                'activations')
+        a = np.asarray(self.activations)
+        if not np.isfinite(a).all() or not np.isfinite(np.asarray(self.angles)).all():
+            raise InvalidReading('proximity contains NaN or infinite values')
+        if (a < 0.0).any() or (a > 1.0).any():
+            raise InvalidReading('proximity activations outside [0, 1]')
+
+
+@dataclass(frozen=True)
+class WheelCommand:
+    left: float                 # [m/s] left wheel ground speed, |left| <= v_max
+    right: float                # [m/s]
+
+    @staticmethod
+    def stop() -> 'WheelCommand':
+        return WheelCommand(0.0, 0.0)

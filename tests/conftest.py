@@ -1,0 +1,43 @@
+"""Suite-wide set-up: every test's ROS traffic stays on loopback, in a domain of its own.
+
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST is set before anything imports rclpy, and every test
+leases a ROS domain id that no other test (or concurrent trial) holds, so tests never hear each
+other or anything else (SPEC section 8).
+"""
+
+import os
+from pathlib import Path
+import sys
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / 'src'))
+sys.path.insert(0, str(REPO / 'tests'))
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.pop('ROS_STATIC_PEERS', None)
+os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
+
+from sbot_core.ros_domain import lease_domain  # noqa: E402
+
+_session_lease = lease_domain()
+os.environ['ROS_DOMAIN_ID'] = str(_session_lease.domain_id)
+
+
+def pytest_configure(config) -> None:
+    config.addinivalue_line('markers', 'ros: needs the built workspace and rclpy')
+    config.addinivalue_line('markers', 'slow: takes more than a few seconds')
+
+
+@pytest.fixture
+def ros_domain(monkeypatch):
+    """A ROS domain id of this test's own, set in the environment of what the test starts."""
+    with lease_domain() as lease:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(lease.domain_id))
+        yield lease.domain_id
+
+
+@pytest.fixture
+def repo() -> Path:
+    return REPO
