@@ -14,7 +14,8 @@ run: setup
 	  --bag bags/make_run --progress --picture
 
 test: setup
-	@$(ENV) python -m pytest tests
+	@$(ENV) python -m pytest tests; rc=$$?; \
+	  if [ $$rc = 5 ]; then echo 'make test: pytest collected no tests' >&2; fi; exit $$rc
 
 bench: setup
 	@$(ENV) python bench/run_all.py

@@ -22,6 +22,7 @@ setup(
     entry_points={
         'console_scripts': [
             'controller = sbot_controller.controller_node:main',
+            'controllers = sbot_controller.controllers_main:main',
         ],
     },
 )

@@ -11,4 +11,11 @@ case $- in *u*) _ws_nounset=1; set +u ;; *) _ws_nounset= ;; esac
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
 export RMW_IMPLEMENTATION=${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}
 export SWARM_WS="$_ws_root"
+# No `ros2` command here (SPEC section 9): put the executables `ros2 run` would exec on PATH,
+# so `experiment trial ...` works as `ros2 run experiment_manager experiment trial ...` would.
+for _ws_bin in "$_ws_root"/install/*/lib/*/; do
+  case ":$PATH:" in *":${_ws_bin%/}:"*) ;; *) PATH="${_ws_bin%/}:$PATH" ;; esac
+done
+export PATH
+unset _ws_bin
 unset _ws_root _ws_nounset

@@ -1,6 +1,131 @@
-"""Placeholder CLI."""
+"""`experiment <verb>`: trials, scoring, sweeps, plots, replay and animation.
+
+    experiment trial --strategy moving --robots 10 --prey-distance 1.8 --seed 7 --bag bags/t7
+    experiment score bags/t7 bags/t8 --json
+    experiment sweep experiment_manager/config/sweeps/goal_search_small.yaml
+    experiment plot results/goal_search_small.csv
+    experiment replay bags/t7 --rate 10
+    experiment animate bags/t7 t7.gif
+"""
+
+import argparse
+import sys
+
+
+def _add_trial(sub) -> None:
+    p = sub.add_parser('trial', help='run one trial (ROS graph by default, or --headless)',
+                       description='Run one trial and print its score.')
+    p.add_argument('--config', help='YAML trial specification; options below override it')
+    p.add_argument('--strategy', choices=('static', 'aligning', 'moving'))
+    p.add_argument('--robots', type=int, help='number of s-bots')
+    p.add_argument('--prey-distance', type=float,
+                   help='nest centre to prey centre [m]; 0 = no prey (chain formation)')
+    p.add_argument('--p-expl-to-chain', type=float, help='P_expl->chain per step, in [0, 1]')
+    p.add_argument('--p-chain-to-expl', type=float, help='P_chain->expl per step, in [0, 1]')
+    p.add_argument('--seed', type=int, help="the trial's one seed")
+    p.add_argument('--duration', type=float, help='simulated seconds (default 1000)')
+    p.add_argument('--camera-range-noise', type=float)
+    p.add_argument('--camera-colour-noise', type=float)
+    p.add_argument('--proximity-noise', type=float)
+    p.add_argument('--stop-on-success', action='store_true', default=None,
+                   help='end the trial at the step the prey is found')
+    p.add_argument('--free-running', action='store_true', default=None,
+                   help='ROS graph: simulator on its own clock instead of lock-stepped')
+    p.add_argument('--real-time-factor', type=float,
+                   help='free-running: simulated seconds per wall second')
+    p.add_argument('--single-process', action='store_true', default=None,
+                   help='ROS graph: all controller nodes in one process')
+    p.add_argument('--record-sensors', action='store_true', default=None,
+                   help='also record every camera_scan and proximity')
+    p.add_argument('--bag', help='bag folder to write (ROS graph); default bags/<name>')
+    p.add_argument('--overwrite', action='store_true', help='replace an existing --bag')
+    p.add_argument('--headless', action='store_true',
+                   help='no ROS: the same trial in one process')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.add_argument('--progress', action='store_true', help='show a progress bar')
+    p.add_argument('--picture', action='store_true',
+                   help='write a PNG of the final state next to the bag')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.trial_cmd',
+                                             fromlist=['main']).main(a))
+
+
+def _add_score(sub) -> None:
+    p = sub.add_parser('score', help='score recorded bags',
+                       description='Score bags from their /sim/swarm_state (SPEC section 7).')
+    p.add_argument('bags', nargs='+', help='bag folders')
+    p.add_argument('--json', action='store_true', help='one JSON object per bag')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.score_cmd',
+                                             fromlist=['main']).main(a))
+
+
+def _add_sweep(sub) -> None:
+    p = sub.add_parser('sweep', help='run a parameter sweep on Dask',
+                       description='Run a grid of trials on a Dask cluster, resumably.')
+    p.add_argument('config', help='sweep YAML file')
+    p.add_argument('--results', help='results file (CSV); default results/<sweep name>.csv')
+    p.add_argument('--scheduler', help='address of an existing Dask scheduler (tcp://...)')
+    p.add_argument('--workers', type=int, help='local cluster: worker processes (default: '
+                   'one per core)')
+    p.add_argument('--threads', type=int, default=1, help='local cluster: threads per worker')
+    p.add_argument('--memory-limit', default='auto', help="local cluster: per worker, e.g. '2GiB'")
+    p.add_argument('--ros', action='store_true', help='ROS-graph trials instead of headless')
+    p.add_argument('--limit', type=int, help='run at most this many trials of the grid')
+    p.add_argument('--no-progress', action='store_true')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.sweep_cmd',
+                                             fromlist=['main']).main(a))
+
+
+def _add_plot(sub) -> None:
+    p = sub.add_parser('plot', help='heat maps and summary tables from a results file')
+    p.add_argument('results', help='results file written by sweep')
+    p.add_argument('--out', help='output folder (default: beside the results file)')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.plot_cmd',
+                                             fromlist=['main']).main(a))
+
+
+def _add_replay(sub) -> None:
+    p = sub.add_parser('replay', help="publish a bag's topics with /clock")
+    p.add_argument('bag')
+    p.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1: as '
+                   'recorded)')
+    p.add_argument('--topics', nargs='*', help='only these topics')
+    p.add_argument('--domain-id', type=int, help='ROS domain to publish in (default: '
+                   'ROS_DOMAIN_ID)')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.replay_cmd',
+                                             fromlist=['main']).main(a))
+
+
+def _add_animate(sub) -> None:
+    p = sub.add_parser('animate', help='a bag to GIF or MP4')
+    p.add_argument('bag')
+    p.add_argument('out', help='output file, .gif or .mp4')
+    p.add_argument('--every', type=int, default=20, help='one frame every N steps')
+    p.add_argument('--fps', type=int, default=15)
+    p.set_defaults(func=lambda a: __import__('experiment_manager.animate_cmd',
+                                             fromlist=['main']).main(a))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='experiment', description='s-bot chain-formation experiments on ROS 2.',
+        epilog=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest='verb', required=True, metavar='VERB')
+    for add in (_add_trial, _add_score, _add_sweep, _add_plot, _add_replay, _add_animate):
+        add(sub)
+    return parser
 
 
 def main(argv=None) -> int:
-    print('experiment: ready')
-    return 0
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if '--ros-args' in argv:   # `ros2 run ... --ros-args ...`: ROS arguments are not ours
+        argv = argv[:argv.index('--ros-args')]
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print('experiment: interrupted', file=sys.stderr)
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

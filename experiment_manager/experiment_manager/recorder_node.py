@@ -1,16 +1,119 @@
-"""Placeholder until the node is filled: starts, logs that it is ready, spins."""
+"""The recorder: raw (serialized) subscriptions written into a rosbag2 bag (MCAP) by rosbags.
 
+    ros2 run experiment_manager recorder --ros-args -p bag:=bags/trial_7 -p robot_count:=10
+
+Messages are never deserialized on this path: the CDR bytes rclpy receives go to the bag as
+they are, with the custom message definitions registered so the bag is self-describing
+(SPEC section 8). The bag is closed (footer, summary, metadata.yaml) on Ctrl-C, SIGTERM and
+any error, so an interrupted trial still leaves a finished, readable bag.
+"""
+
+import signal
+
+from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sbot_core.bag_io import BagRecorder
+from std_msgs.msg import String
+import swarm_interfaces.msg as sm
+import yaml
+
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+#: Best effort matches every publisher (sensor_data ones included) without forcing reliability.
+BEST_EFFORT = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def trial_topics(robot_count: int, record_sensors: bool) -> dict:
+    """Topic -> (message class, ROS type name) recorded by default (SPEC section 8 + issue)."""
+    topics = {
+        '/clock': (Clock, 'rosgraph_msgs/msg/Clock'),
+        '/sim/swarm_state': (sm.SwarmState, 'swarm_interfaces/msg/SwarmState'),
+        '/sim/faults': (String, 'std_msgs/msg/String'),
+    }
+    for i in range(robot_count):
+        ns = f'/sbot_{i}'
+        topics[f'{ns}/led'] = (sm.LedColour, 'swarm_interfaces/msg/LedColour')
+        topics[f'{ns}/wheel_speeds'] = (sm.WheelSpeeds, 'swarm_interfaces/msg/WheelSpeeds')
+        topics[f'{ns}/status'] = (sm.ControllerStatus, 'swarm_interfaces/msg/ControllerStatus')
+        if record_sensors:
+            topics[f'{ns}/camera_scan'] = (sm.CameraScan, 'swarm_interfaces/msg/CameraScan')
+            topics[f'{ns}/proximity'] = (sm.Proximity, 'swarm_interfaces/msg/Proximity')
+    return topics
+
+
+class RecorderNode(Node):
+
+    def __init__(self) -> None:
+        super().__init__('recorder')
+        self.declare_parameter('bag', 'bags/recording', ParameterDescriptor(
+            description='bag folder to create (must not exist)', read_only=True))
+        self.declare_parameter('robot_count', 10, ParameterDescriptor(
+            description='robots whose topics are recorded', read_only=True))
+        self.declare_parameter('record_sensors', False, ParameterDescriptor(
+            description='also record camera_scan and proximity', read_only=True))
+        self.declare_parameter('spec_file', '', ParameterDescriptor(
+            description='YAML file of the trial specification, stored with the bag',
+            read_only=True))
+        bag = self.get_parameter('bag').value
+        count = int(self.get_parameter('robot_count').value)
+        spec_file = self.get_parameter('spec_file').value
+        spec = yaml.safe_load(open(spec_file).read()) if spec_file else {}
+        topics = trial_topics(count, bool(self.get_parameter('record_sensors').value))
+        self._bag = BagRecorder()
+        self._bag.open(bag, {t: name for t, (_, name) in topics.items()}, metadata=spec or {})
+        self.messages = 0
+        for topic, (cls, _) in topics.items():
+            qos = BEST_EFFORT if topic.endswith(('camera_scan', 'proximity', '/clock')) \
+                else RELIABLE
+            self.create_subscription(cls, topic, lambda data, t=topic: self._write(t, data),
+                                     qos, raw=True)
+        self.get_logger().info(f'ready: recording {len(topics)} topics to {bag}')
+
+    def _write(self, topic: str, data: bytes) -> None:
+        # Stamped with the node clock: sim time under use_sim_time, as `ros2 bag record
+        # --use-sim-time` does, so a replay runs at the trial's own pace.
+        self._bag.write_raw(topic, self.get_clock().now().nanoseconds, data)
+        self.messages += 1
+
+    def close(self) -> None:
+        self._bag.close()
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = rclpy.create_node('recorder')
-    node.get_logger().info('ready')
+    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    node = None
+    stopping = []
+
+    def request_stop(signum, frame) -> None:
+        stopping.append(signum)
+
+    # Stop on Ctrl-C and SIGTERM by leaving the loop, so the bag is closed, never torn.
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    executor = SingleThreadedExecutor()
     try:
-        rclpy.spin(node)
-    except KeyboardInterrupt:
+        node = RecorderNode()
+        executor.add_node(node)
+        while rclpy.ok() and not stopping:
+            executor.spin_once(timeout_sec=0.1)
+        # Drain what already arrived before closing.
+        for _ in range(1000):
+            before = node.messages
+            executor.spin_once(timeout_sec=0.0)
+            if node.messages == before:
+                break
+    except ExternalShutdownException:
         pass
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.close()
+            node.get_logger().info(f'bag closed: {node.messages} messages')
+            node.destroy_node()
         rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

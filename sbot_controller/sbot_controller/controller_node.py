@@ -133,7 +133,7 @@ class ControllerNode(Node):
             out = self._controller.step(camera, proximity)
             fault = out.fault
         else:
-            out = self._controller.stop_output(fault)
+            out = self._controller.fault(fault, scan.step)
         if fault:
             self.get_logger().warning(f'step {scan.step}: {fault}; wheels stopped',
                                       throttle_duration_sec=2.0)

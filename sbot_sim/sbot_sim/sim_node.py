@@ -1,16 +1,306 @@
-"""Placeholder until the node is filled: starts, logs that it is ready, spins."""
+"""The `sim` node: the pybullet s-bot world of sbot_core on ROS.
 
+    ros2 run sbot_sim sim --ros-args -p robot_count:=10 -p seed:=7 -p prey_distance:=1.8
+
+Every control step it publishes /sim/swarm_state, then each robot's proximity and camera_scan;
+lock-stepped (the default) it waits for every robot's WheelSpeeds and LedColour of that step,
+then steps the physics by t_control and publishes /clock. Free-running it steps on the wall
+clock with the latest commands, as a real driver would (SPEC section 8).
+"""
+
+import math
+import time
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sbot_core import colours as C
+from sbot_core.params import CameraNoise, ProximityModel, WorldParams
+from sbot_core.readings import WheelCommand
+from sbot_core.world import World
+from sbot_sim.conversions import camera_msg, proximity_msg, swarm_state_msg, time_msg
+from sbot_sim.markers import world_markers
+from std_msgs.msg import String
+from swarm_interfaces.msg import CameraScan, LedColour, Proximity, SwarmState, WheelSpeeds
+from swarm_interfaces.srv import ResetWorld
+from visualization_msgs.msg import MarkerArray
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+MAX_ROBOTS = 500
+
+
+def _double(lo: float, hi: float, text: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, floating_point_range=[
+        FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+
+
+def _int(lo: int, hi: int, text: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, integer_range=[
+        IntegerRange(from_value=lo, to_value=hi, step=1)])
+
+
+class SimNode(Node):
+
+    def __init__(self) -> None:
+        super().__init__('sim')
+        d = self.declare_parameter
+        d('robot_count', 10, _int(1, MAX_ROBOTS, 'number of s-bots'))
+        d('seed', 0, _int(0, 2**63 - 1, "the trial's one seed (placement, prey, noise)"))
+        d('prey_distance', 0.0, ParameterDescriptor(
+            description='nest centre to prey centre [m]; <= 0 means no prey'))
+        d('lockstep', True, ParameterDescriptor(
+            description='wait for every robot\'s command of a step before stepping'))
+        d('command_timeout', 5.0, _double(0.01, 3600.0,
+          'lock-step: wall time to wait for a robot\'s command before its wheels stop [s]'))
+        d('retry_interval', 0.5, _double(0.01, 3600.0,
+          'lock-step: re-send a silent robot\'s sensors after this wall time [s]'))
+        d('startup_timeout', 60.0, _double(0.0, 3600.0,
+          'lock-step: wall time to wait for every controller to connect [s]'))
+        d('real_time_factor', 1.0, _double(0.01, 1000.0,
+          'free-running: simulated seconds per wall second'))
+        d('max_steps', 0, _int(0, 2**62, 'stop stepping after this many steps; 0: never'))
+        d('markers_every', 5, _int(0, 1000000, 'publish /sim/markers every N steps; 0: never'))
+        d('physics_substeps', WorldParams().physics_substeps, _int(1, 100,
+          'pybullet steps per control step'))
+        d('camera_range_noise', CameraNoise().range_sigma_rel, _double(0.0, 1.0,
+          'camera range noise: std as a fraction of the range'))
+        d('camera_colour_noise', CameraNoise().colour_flip_prob, _double(0.0, 1.0,
+          'camera colour noise: per-bearing probability of a misread colour'))
+        d('proximity_noise', ProximityModel().noise_sigma, _double(0.0, 1.0,
+          'proximity noise: std of the additive activation noise'))
+        g = self.get_parameter
+        self._lockstep = bool(g('lockstep').value)
+        self._command_timeout = float(g('command_timeout').value)
+        self._retry_interval = float(g('retry_interval').value)
+        self._max_steps = int(g('max_steps').value)
+        self._markers_every = int(g('markers_every').value)
+        self._rtf = float(g('real_time_factor').value)
+        self._params = WorldParams(
+            physics_substeps=int(g('physics_substeps').value),
+            camera_noise=CameraNoise(range_sigma_rel=float(g('camera_range_noise').value),
+                                     colour_flip_prob=float(g('camera_colour_noise').value)),
+            proximity=ProximityModel(noise_sigma=float(g('proximity_noise').value)))
+
+        self._clock_pub = self.create_publisher(Clock, '/clock', 10)
+        self._state_pub = self.create_publisher(SwarmState, '/sim/swarm_state', RELIABLE)
+        self._marker_pub = self.create_publisher(MarkerArray, '/sim/markers', 10)
+        self._fault_pub = self.create_publisher(String, '/sim/faults', RELIABLE)
+        self.create_service(ResetWorld, '/sim/reset_world', self._on_reset)
+        self._world = None
+        self._robot_io = []
+        self._reset_request = None
+        self._build_world(int(g('seed').value), int(g('robot_count').value),
+                          float(g('prey_distance').value))
+
+    # -- world and per-robot topics ---------------------------------------------------------
+
+    def _build_world(self, seed: int, robot_count: int, prey_distance: float) -> None:
+        if self._world is None:
+            self._world = World(self._params, robot_count=robot_count, seed=seed,
+                                prey_distance=prey_distance)
+        else:
+            self._world.reset(seed=seed, robot_count=robot_count, prey_distance=prey_distance)
+        while len(self._robot_io) < robot_count:
+            self._robot_io.append(self._make_robot_io(len(self._robot_io)))
+        self._count = robot_count
+        self._wheels = [WheelCommand.stop() for _ in range(robot_count)]
+        self._cmd_time = [time.monotonic()] * robot_count
+        self._faults = [False] * robot_count
+        self.get_logger().info(
+            f'world: {robot_count} s-bots, seed {seed}, '
+            f'prey {"at %.2f m" % prey_distance if prey_distance > 0 else "none"}, '
+            f'{"lock-stepped" if self._lockstep else "free-running"}')
+
+    def _make_robot_io(self, i: int) -> dict:
+        ns = f'/sbot_{i}'
+        io = {'name': f'sbot_{i}', 'frame': f'sbot_{i}/base_link',
+              'scan': self.create_publisher(CameraScan, f'{ns}/camera_scan', RELIABLE),
+              'prox': self.create_publisher(Proximity, f'{ns}/proximity', RELIABLE),
+              'wheels_step': -1, 'led_step': -1}
+        self.create_subscription(WheelSpeeds, f'{ns}/wheel_speeds',
+                                 lambda m, i=i: self._on_wheels(i, m), RELIABLE)
+        self.create_subscription(LedColour, f'{ns}/led',
+                                 lambda m, i=i: self._on_led(i, m), RELIABLE)
+        return io
+
+    def _on_wheels(self, i: int, msg: WheelSpeeds) -> None:
+        if i >= self._count:
+            return
+        left, right = float(msg.left), float(msg.right)
+        if not (math.isfinite(left) and math.isfinite(right)):
+            self.get_logger().warning(f'sbot_{i}: refused non-finite wheel speeds '
+                                      f'({left}, {right})', throttle_duration_sec=2.0)
+            return
+        v_max = self._params.v_max
+        if abs(left) > v_max or abs(right) > v_max:
+            self.get_logger().warning(f'sbot_{i}: wheel speeds ({left:.4f}, {right:.4f}) m/s '
+                                      f'clipped to v_max {v_max}', throttle_duration_sec=5.0)
+        self._wheels[i] = WheelCommand(min(max(left, -v_max), v_max),
+                                       min(max(right, -v_max), v_max))
+        self._cmd_time[i] = time.monotonic()
+        self._robot_io[i]['wheels_step'] = int(msg.step)
+
+    def _on_led(self, i: int, msg: LedColour) -> None:
+        if i >= self._count:
+            return
+        if msg.colour not in (C.NONE, C.BLUE, C.GREEN, C.RED, C.WHITE):
+            self.get_logger().warning(f'sbot_{i}: refused LED colour {msg.colour}',
+                                      throttle_duration_sec=2.0)
+            return
+        self._world.set_led(i, int(msg.colour))
+        self._robot_io[i]['led_step'] = int(msg.step)
+
+    def _on_reset(self, request, response):
+        if request.robot_count < 1 or request.robot_count > MAX_ROBOTS:
+            response.success = False
+            response.message = f'robot_count must be in 1..{MAX_ROBOTS}'
+            return response
+        if not math.isfinite(request.prey_distance):
+            response.success = False
+            response.message = 'prey_distance must be finite'
+            return response
+        try:
+            self._build_world(int(request.seed), int(request.robot_count),
+                              float(request.prey_distance))
+        except ValueError as exc:
+            response.success = False
+            response.message = str(exc)
+            return response
+        self._reset_request = True
+        response.success = True
+        response.step = 0
+        response.message = f'reset: {request.robot_count} s-bots, seed {request.seed}'
+        return response
+
+    # -- publishing -------------------------------------------------------------------------
+
+    def _stamp_ns(self) -> int:
+        return int(round(self._world.step_index * self._params.t_control * 1e9))
+
+    def _publish_clock(self) -> None:
+        self._clock_pub.publish(Clock(clock=time_msg(self._stamp_ns())))
+
+    def _publish_state(self) -> None:
+        w = self._world
+        poses = w.poses()
+        self._state_pub.publish(swarm_state_msg(
+            w.step_index, self._stamp_ns(), [io['name'] for io in self._robot_io[:self._count]],
+            poses, w.colours, self._faults, w.nest, w.prey))
+        if self._markers_every and w.step_index % self._markers_every == 0:
+            p = self._params
+            self._marker_pub.publish(world_markers(
+                time_msg(self._stamp_ns()), poses, w.colours, w.nest, w.prey, p.r_sbot,
+                p.sbot_height, p.r_nest, p.r_prey))
+
+    def _publish_sensors(self, readings, robots=None) -> None:
+        for i in (range(self._count) if robots is None else robots):
+            camera, proximity = readings[i]
+            io = self._robot_io[i]
+            io['prox'].publish(proximity_msg(proximity, io['frame']))
+            io['scan'].publish(camera_msg(camera, io['frame']))
+
+    # -- the loops --------------------------------------------------------------------------
+
+    def wait_for_controllers(self, executor, timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            missing = [io['name'] for io in self._robot_io[:self._count]
+                       if io['scan'].get_subscription_count() == 0]
+            if not missing:
+                return
+            executor.spin_once(timeout_sec=0.05)
+        self.get_logger().warning(f'starting without controllers for: {", ".join(missing)}')
+
+    def run(self, executor) -> None:
+        if self._lockstep:
+            self.wait_for_controllers(
+                executor, float(self.get_parameter('startup_timeout').value))
+        self._publish_clock()
+        self.get_logger().info('ready')
+        next_tick = time.monotonic()
+        while rclpy.ok():
+            if self._max_steps and self._world.step_index >= self._max_steps:
+                self._publish_state()
+                self.get_logger().info(f'max_steps {self._max_steps} reached; idle')
+                while rclpy.ok():
+                    executor.spin_once(timeout_sec=0.1)
+                return
+            self._reset_request = None
+            self._publish_state()
+            readings = self._world.sense()
+            self._publish_sensors(readings)
+            if self._lockstep:
+                if not self._gather_commands(executor, readings):
+                    continue  # reset during the wait: start over at step 0
+            else:
+                next_tick += self._params.t_control / self._rtf
+                while rclpy.ok() and time.monotonic() < next_tick:
+                    executor.spin_once(timeout_sec=max(0.0, next_tick - time.monotonic()))
+                if self._reset_request:
+                    continue
+                now = time.monotonic()
+                for i in range(self._count):
+                    stale = now - self._cmd_time[i] > self._command_timeout
+                    self._faults[i] = stale
+                    if stale:
+                        self._wheels[i] = WheelCommand.stop()
+            for i in range(self._count):
+                self._world.set_wheel_speeds(i, self._wheels[i])
+            self._world.step()
+            self._publish_clock()
+
+    def _gather_commands(self, executor, readings) -> bool:
+        """Spin until every robot answered this step, re-sending to silent ones; False on a
+        reset during the wait."""
+        step = self._world.step_index
+        start = last_send = time.monotonic()
+        pending = set(range(self._count))
+        while rclpy.ok():
+            pending = {i for i in pending
+                       if self._robot_io[i]['wheels_step'] != step
+                       or self._robot_io[i]['led_step'] != step}
+            if not pending:
+                break
+            now = time.monotonic()
+            if now - start > self._command_timeout:
+                break
+            if now - last_send > self._retry_interval:
+                self._publish_sensors(readings, sorted(pending))
+                last_send = now
+            executor.spin_once(timeout_sec=0.05)
+            if self._reset_request:
+                return False
+        for i in range(self._count):
+            fault = i in pending
+            if fault and not self._faults[i]:
+                self.get_logger().error(
+                    f'sbot_{i}: no command for step {step} within {self._command_timeout} s; '
+                    'wheels stopped')
+                self._fault_pub.publish(String(data=f'sbot_{i} step {step}: command timeout'))
+            self._faults[i] = fault
+            if fault:
+                self._wheels[i] = WheelCommand.stop()
+        return True
 
 
 def main(args=None) -> None:
     rclpy.init(args=args)
-    node = rclpy.create_node('sim')
-    node.get_logger().info('ready')
+    node = None
+    executor = SingleThreadedExecutor()
     try:
-        rclpy.spin(node)
-    except KeyboardInterrupt:
+        node = SimNode()
+        executor.add_node(node)
+        node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,240 @@
+"""One trial through the ROS graph: simulator, one controller process per robot, recorder.
+
+Every process is started as `ros2 run` would start it (the installed executable, the robot's
+namespace, a parameter file), in a ROS domain of this trial's own with discovery kept on
+loopback. The manager (this process) follows /sim/swarm_state to score live, show progress and
+stop early; it shuts every process down, and leaves none behind, on the trial's end, on Ctrl-C
+and when a process dies.
+"""
+
+from dataclasses import dataclass
+import os
+from pathlib import Path
+import signal
+import subprocess
+import time
+
+import numpy as np
+from sbot_core.ros_domain import lease_domain, local_ros_env
+from sbot_core.scoring import ScoreAccumulator, TrialScore
+from sbot_core.seeding import controller_seed
+from sbot_core.trial_spec import TrialSpec
+import yaml
+
+class TrialFailed(RuntimeError):
+    """The trial could not run to its end (a process died, nothing arrived...)."""
+
+
+def executable(package: str, name: str) -> Path:
+    """What `ros2 run PACKAGE NAME` execs: <prefix of PACKAGE>/lib/PACKAGE/NAME."""
+    from ament_index_python.packages import get_package_prefix, PackageNotFoundError
+    try:
+        path = Path(get_package_prefix(package)) / 'lib' / package / name
+    except PackageNotFoundError:
+        raise TrialFailed(f'package {package} not found on AMENT_PREFIX_PATH: build and source '
+                          'the workspace first (make setup; . scripts/env.sh)') from None
+    if not path.is_file():
+        raise TrialFailed(f'{path} not found: build the workspace first (make setup)')
+    return path
+
+
+@dataclass
+class RosTrialResult:
+    spec: TrialSpec
+    score: TrialScore
+    bag: Path
+    wall_time: float            # [s]
+    steps: int                  # steps seen on /sim/swarm_state
+    faults: int                 # robot-steps whose command timed out
+    log_dir: Path
+
+
+def controller_parameters(spec: TrialSpec) -> dict:
+    """The controllers' parameter file content: the spec's controller values for every robot
+    (`/**`), each robot's seed given on its own command line."""
+    values = spec.controller_params().as_dict()
+    values['use_sim_time'] = True
+    return {'/**': {'ros__parameters': values}}
+
+
+class _Processes:
+    """The trial's child processes, each in its own process group, stopped in order."""
+
+    def __init__(self, env: dict, log_dir: Path) -> None:
+        self.env = env
+        self.log_dir = log_dir
+        self.procs: dict[str, subprocess.Popen] = {}
+        self._logs = []
+
+    def start(self, name: str, cmd: list) -> subprocess.Popen:
+        log = open(self.log_dir / f'{name}.log', 'w')
+        self._logs.append(log)
+        proc = subprocess.Popen([str(c) for c in cmd], env=self.env, stdout=log,
+                                stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                start_new_session=True)
+        self.procs[name] = proc
+        return proc
+
+    def dead(self) -> dict:
+        return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
+
+    def stop(self, names: list, timeout: float = 10.0) -> None:
+        """Ctrl-C (SIGINT) to each, then SIGTERM, then SIGKILL of its process group."""
+        live = [self.procs[n] for n in names if n in self.procs]
+        for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 3.0),
+                          (signal.SIGKILL, 3.0)):
+            live = [p for p in live if p.poll() is None]
+            if not live:
+                break
+            for p in live:
+                try:
+                    os.killpg(p.pid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + wait
+            for p in live:
+                try:
+                    p.wait(max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
+
+    def close(self) -> None:
+        self.stop(list(self.procs))
+        for log in self._logs:
+            log.close()
+
+
+def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | None = None,
+                  startup_timeout: float = 120.0, stall_timeout: float = 60.0
+                  ) -> RosTrialResult:
+    """Run `spec` through the ROS graph, recording `bag` (a folder that must not exist).
+
+    `progress(step, steps, score)` is called for every SwarmState received.
+    """
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+    from swarm_interfaces.msg import SwarmState
+
+    bag = Path(bag)
+    if bag.exists():
+        raise TrialFailed(f'bag {bag} exists already; choose another --bag or remove it')
+    bag.parent.mkdir(parents=True, exist_ok=True)
+    log_dir = Path(log_dir) if log_dir else bag.with_name(bag.name + '_logs')
+    log_dir.mkdir(parents=True, exist_ok=True)
+    params_file = log_dir / 'controller_params.yaml'
+    params_file.write_text(yaml.safe_dump(controller_parameters(spec), sort_keys=False))
+    spec_file = log_dir / 'trial.yaml'
+    spec_file.write_text(yaml.safe_dump(spec.to_dict(), sort_keys=False))
+
+    started = time.perf_counter()
+    lease = lease_domain()
+    env = local_ros_env(lease.domain_id)
+    procs = _Processes(env, log_dir)
+    context = rclpy.Context()
+    node = None
+    accumulator = ScoreAccumulator(seed=spec.seed, strategy=spec.strategy)
+    seen = {'step': -1, 'faults': 0, 'nest': None, 'prey': None}
+    try:
+        procs.start('recorder', [
+            executable('experiment_manager', 'recorder'), '--ros-args',
+            '-p', f'bag:={bag}', '-p', f'robot_count:={spec.robots}',
+            '-p', f'record_sensors:={str(spec.record_sensors).lower()}',
+            '-p', f'spec_file:={spec_file}', '-p', 'use_sim_time:=true'])
+        controller_names = _start_controllers(procs, spec, params_file)
+        procs.start('sim', [
+            executable('sbot_sim', 'sim'), '--ros-args',
+            '-p', f'robot_count:={spec.robots}', '-p', f'seed:={spec.seed}',
+            '-p', f'prey_distance:={float(spec.prey_distance)}',
+            '-p', f'lockstep:={str(spec.lockstep).lower()}',
+            '-p', f'max_steps:={spec.steps}',
+            '-p', f'real_time_factor:={float(spec.real_time_factor)}',
+            '-p', f'camera_range_noise:={float(spec.camera_range_noise)}',
+            '-p', f'camera_colour_noise:={float(spec.camera_colour_noise)}',
+            '-p', f'proximity_noise:={float(spec.proximity_noise)}'])
+
+        # The manager's own node: same domain, loopback discovery (env read by rclpy.init).
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        rclpy.init(context=context, domain_id=lease.domain_id,
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        node = rclpy.create_node('experiment_manager', context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        done = {'flag': False}
+
+        def on_state(msg: SwarmState) -> None:
+            positions = np.array([(r.x, r.y) for r in msg.robots])
+            colours = np.array([r.colour for r in msg.robots], dtype=np.uint8)
+            prey = (msg.prey.x, msg.prey.y) if msg.has_prey else None
+            seen['nest'], seen['prey'] = (msg.nest.x, msg.nest.y), prey
+            score = accumulator.add(msg.step, positions, colours, seen['nest'], prey)
+            seen['step'] = msg.step
+            seen['faults'] += sum(1 for r in msg.robots if r.fault)
+            if progress is not None:
+                progress(msg.step, spec.steps, score)
+            if msg.step >= spec.steps or (spec.stop_on_success and score.prey_reached):
+                done['flag'] = True
+
+        node.create_subscription(SwarmState, '/sim/swarm_state', on_state,
+                                 QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        node.create_subscription(String, '/sim/faults', lambda m: node.get_logger().warning(
+            m.data), 10)
+
+        last_progress = time.monotonic()
+        first_deadline = time.monotonic() + startup_timeout
+        last_step = -1
+        while not done['flag']:
+            executor.spin_once(timeout_sec=0.05)
+            dead = procs.dead()
+            if 'sim' in dead or 'recorder' in dead:
+                which = 'sim' if 'sim' in dead else 'recorder'
+                raise TrialFailed(f'the {which} process exited with {dead[which]} '
+                                  f'(log: {log_dir / (which + ".log")})')
+            for name in controller_names:
+                if name in dead and not seen.get(f'dead_{name}'):
+                    seen[f'dead_{name}'] = True
+                    node.get_logger().error(
+                        f'{name} exited with {dead[name]}; the simulator stops its wheels '
+                        f'(log: {log_dir / (name + ".log")})')
+            now = time.monotonic()
+            if seen['step'] != last_step:
+                last_step, last_progress = seen['step'], now
+            elif seen['step'] < 0 and now > first_deadline:
+                raise TrialFailed(f'no /sim/swarm_state within {startup_timeout} s '
+                                  f'(logs: {log_dir})')
+            elif seen['step'] >= 0 and now - last_progress > stall_timeout:
+                raise TrialFailed(f'the trial stalled at step {seen["step"]} '
+                                  f'(logs: {log_dir})')
+    finally:
+        # Stop the sim first (no new messages), give the recorder a moment to receive what is
+        # in flight, then stop the recorder (it closes the bag) and the controllers.
+        procs.stop(['sim'])
+        time.sleep(0.5)
+        procs.stop(['recorder'], timeout=30.0)
+        procs.close()
+        if node is not None:
+            node.destroy_node()
+        if context.ok():
+            rclpy.shutdown(context=context)
+        lease.release()
+    score = accumulator.result(t_exp=spec.duration)
+    return RosTrialResult(spec, score, bag, time.perf_counter() - started, seen['step'] + 1,
+                          seen['faults'], log_dir)
+
+
+def _start_controllers(procs: _Processes, spec: TrialSpec, params_file: Path) -> list:
+    seeds = [controller_seed(spec.seed, i) for i in range(spec.robots)]
+    if spec.single_process:
+        procs.start('controllers', [
+            executable('sbot_controller', 'controllers'), '--robots', spec.robots,
+            '--seeds', ','.join(str(s) for s in seeds), '--params-file', params_file])
+        return ['controllers']
+    names = []
+    for i, seed in enumerate(seeds):
+        name = f'controller_{i}'
+        procs.start(name, [
+            executable('sbot_controller', 'controller'), '--ros-args',
+            '-r', f'__ns:=/sbot_{i}', '--params-file', params_file, '-p', f'seed:={seed}'])
+        names.append(name)
+    return names

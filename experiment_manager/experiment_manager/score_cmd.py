@@ -1,0 +1,38 @@
+"""`experiment score BAG...`: score recorded bags; a bad bag is reported, the rest still scored."""
+
+import argparse
+import json
+import sys
+
+from sbot_core.bag_io import BagError, score_bag
+
+COLUMNS = ('bag', 'strategy', 'seed', 'robots', 'success', 'completion_time', 'chains',
+           'max_distance', 'steps')
+
+
+def main(args: argparse.Namespace) -> int:
+    rows, failed = [], 0
+    for bag in args.bags:
+        try:
+            score = score_bag(bag)
+        except BagError as exc:
+            failed += 1
+            print(f'experiment score: {exc}', file=sys.stderr)
+            continue
+        row = {'bag': bag, **score.to_json_dict()}
+        if args.json:
+            print(json.dumps(row), flush=True)
+        rows.append(row)
+    if not args.json and rows:
+        cells = [[_fmt(r.get(c)) for c in COLUMNS] for r in rows]
+        widths = [max(len(c), *(len(r[i]) for r in cells)) for i, c in enumerate(COLUMNS)]
+        print('  '.join(c.ljust(w) for c, w in zip(COLUMNS, widths)))
+        for r in cells:
+            print('  '.join(v.ljust(w) for v, w in zip(r, widths)))
+    return 1 if failed else 0
+
+
+def _fmt(value) -> str:
+    if isinstance(value, float):
+        return f'{value:.3f}'
+    return str(value)

@@ -1,0 +1,151 @@
+"""`experiment trial`: one trial, through the ROS graph or headless, scored and printed."""
+
+import argparse
+import datetime
+import json
+from pathlib import Path
+import shutil
+import sys
+
+from sbot_core.trial_spec import SpecError, TrialSpec
+
+#: CLI option -> TrialSpec field, for the options that map one to one.
+OPTION_FIELDS = {
+    'strategy': 'strategy', 'robots': 'robots', 'prey_distance': 'prey_distance',
+    'p_expl_to_chain': 'p_expl_to_chain', 'p_chain_to_expl': 'p_chain_to_expl',
+    'seed': 'seed', 'duration': 'duration', 'camera_range_noise': 'camera_range_noise',
+    'camera_colour_noise': 'camera_colour_noise', 'proximity_noise': 'proximity_noise',
+    'stop_on_success': 'stop_on_success', 'single_process': 'single_process',
+    'record_sensors': 'record_sensors', 'real_time_factor': 'real_time_factor',
+}
+
+
+def spec_from_args(args: argparse.Namespace) -> TrialSpec:
+    spec = TrialSpec.from_yaml(args.config) if args.config else TrialSpec()
+    changes = {f: getattr(args, o) for o, f in OPTION_FIELDS.items()
+               if getattr(args, o, None) is not None}
+    if args.free_running:
+        changes['lockstep'] = False
+    return spec.with_(**changes) if changes else spec
+
+
+def default_bag(spec: TrialSpec) -> Path:
+    stamp = datetime.datetime.now().strftime('%Y%m%d-%H%M%S')
+    kind = f'prey{spec.prey_distance:.2f}' if spec.has_prey else 'chains'
+    return Path('bags') / f'{spec.strategy}_{kind}_seed{spec.seed}_{stamp}'
+
+
+class _Progress:
+    """A tqdm bar over simulated steps, with the live score in its postfix."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, unit='step', dynamic_ncols=True, file=sys.stderr,
+                            mininterval=0.5)
+
+    def __call__(self, step: int, total: int, score) -> None:
+        if self.bar is None:
+            return
+        self.bar.n = min(step, total)
+        if step % 50 == 0:
+            self.bar.set_postfix(t=f'{step * 0.1:.0f}s', chains=score.chains,
+                                 reach=f'{score.max_distance:.2f}m',
+                                 prey='found' if score.prey_reached else '-', refresh=False)
+        self.bar.update(0)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def print_score(score, spec: TrialSpec, as_json: bool, extra: dict) -> None:
+    row = score.to_json_dict()
+    row.update(extra)
+    row.update({'p_expl_to_chain': spec.p_expl_to_chain,
+                'p_chain_to_expl': spec.p_chain_to_expl,
+                'prey_distance': spec.prey_distance})
+    if as_json:
+        print(json.dumps(row), flush=True)
+        return
+    width = max(len(k) for k in row)
+    for key, value in row.items():
+        print(f'{key:<{width}}  {value}')
+
+
+def main(args: argparse.Namespace) -> int:
+    try:
+        spec = spec_from_args(args)
+    except SpecError as exc:
+        print(f'experiment trial: {exc}', file=sys.stderr)
+        return 2
+    progress = _Progress(spec.steps, args.progress)
+    try:
+        if args.headless:
+            return _headless(spec, args, progress)
+        return _ros(spec, args, progress)
+    finally:
+        progress.close()
+
+
+def _headless(spec: TrialSpec, args, progress) -> int:
+    from sbot_core.headless import run_headless
+    result = run_headless(spec, record=bool(args.picture),
+                          on_step=lambda k, s: progress(k, spec.steps, s))
+    progress.close()
+    extra = {'mode': 'headless', 'wall_time': round(result.wall_time, 3)}
+    if args.picture:
+        from experiment_manager.picture import write_picture
+        steps, poses, colours = result.record.arrays()
+        out = Path(args.bag + '.png' if args.bag else f'headless_seed{spec.seed}.png')
+        write_picture(out, poses[:, :, :2], poses[:, :, 2], colours, result.nest,
+                      result.prey, result.score, _title(spec, 'headless'))
+        extra['picture'] = str(out)
+    print_score(result.score, spec, args.json, extra)
+    return 0
+
+
+def _ros(spec: TrialSpec, args, progress) -> int:
+    from experiment_manager.ros_trial import run_ros_trial, TrialFailed
+    bag = Path(args.bag) if args.bag else default_bag(spec)
+    if bag.exists():
+        if not args.overwrite:
+            print(f'experiment trial: {bag} exists; pass --overwrite or another --bag',
+                  file=sys.stderr)
+            return 2
+        shutil.rmtree(bag)
+        picture = bag.with_name(bag.name + '.png')
+        picture.unlink(missing_ok=True)
+        shutil.rmtree(bag.with_name(bag.name + '_logs'), ignore_errors=True)
+    if not args.json:
+        print(f'trial: {spec.robots} s-bots, {spec.strategy}, '
+              f'prey {spec.prey_distance:.2f} m' if spec.has_prey else
+              f'trial: {spec.robots} s-bots, {spec.strategy}, no prey', file=sys.stderr)
+        print(f'bag:   {bag}', file=sys.stderr)
+    try:
+        result = run_ros_trial(spec, bag, progress=progress)
+    except TrialFailed as exc:
+        progress.close()
+        print(f'experiment trial: {exc}', file=sys.stderr)
+        return 1
+    progress.close()
+    extra = {'mode': 'ros', 'bag': str(bag), 'wall_time': round(result.wall_time, 3),
+             'steps_seen': result.steps, 'command_faults': result.faults}
+    if args.picture:
+        from experiment_manager.picture import write_picture
+        from sbot_core.bag_io import read_swarm_states
+        series = read_swarm_states(bag)
+        prey = series.prey[-1] if series.trial_has_prey else None
+        out = bag.with_name(bag.name + '.png')
+        write_picture(out, series.positions, series.yaws, series.colours, series.nest[-1],
+                      prey, result.score, _title(spec, str(bag.name)))
+        extra['picture'] = str(out)
+    print_score(result.score, spec, args.json, extra)
+    return 0
+
+
+def _title(spec: TrialSpec, what: str) -> str:
+    prey = f'prey at {spec.prey_distance:.2f} m' if spec.has_prey else 'no prey'
+    return (f'{what}: {spec.robots} s-bots, {spec.strategy}, {prey}, '
+            f'P_e→c={spec.p_expl_to_chain}, P_c→e={spec.p_chain_to_expl}, seed {spec.seed}')
