@@ -9,7 +9,17 @@
 """
 
 import argparse
+import signal
 import sys
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, turned into an exception so every `finally` runs: child processes are stopped
+    and bags closed, as on Ctrl-C."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated()
 
 
 def _add_trial(sub) -> None:
@@ -54,6 +64,8 @@ def _add_score(sub) -> None:
                        description='Score bags from their /sim/swarm_state (SPEC section 7).')
     p.add_argument('bags', nargs='+', help='bag folders')
     p.add_argument('--json', action='store_true', help='one JSON object per bag')
+    p.add_argument('--recover', action='store_true',
+                   help='rebuild bags whose recording was killed (keeps the damaged file)')
     p.set_defaults(func=lambda a: __import__('experiment_manager.score_cmd',
                                              fromlist=['main']).main(a))
 
@@ -69,7 +81,12 @@ def _add_sweep(sub) -> None:
     p.add_argument('--threads', type=int, default=1, help='local cluster: threads per worker')
     p.add_argument('--memory-limit', default='auto', help="local cluster: per worker, e.g. '2GiB'")
     p.add_argument('--ros', action='store_true', help='ROS-graph trials instead of headless')
-    p.add_argument('--limit', type=int, help='run at most this many trials of the grid')
+    p.add_argument('--limit', type=int, help='only the first N trials of the grid (in its '
+                   'seed-major order)')
+    p.add_argument('--retry-errors', action='store_true',
+                   help='run again the trials recorded with status=error')
+    p.add_argument('--dry-run', action='store_true',
+                   help='print how many trials there are and would run, run none')
     p.add_argument('--no-progress', action='store_true')
     p.set_defaults(func=lambda a: __import__('experiment_manager.sweep_cmd',
                                              fromlist=['main']).main(a))
@@ -84,23 +101,34 @@ def _add_plot(sub) -> None:
 
 
 def _add_replay(sub) -> None:
-    p = sub.add_parser('replay', help="publish a bag's topics with /clock")
+    p = sub.add_parser('replay', help="publish a bag's topics with /clock",
+                       description="Publish a bag's messages as recorded, paced by their "
+                       'timestamps, with /clock (recorded, or made from the timestamps).')
     p.add_argument('bag')
     p.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1: as '
                    'recorded)')
     p.add_argument('--topics', nargs='*', help='only these topics')
     p.add_argument('--domain-id', type=int, help='ROS domain to publish in (default: '
                    'ROS_DOMAIN_ID)')
+    p.add_argument('--delay', type=float, default=1.0,
+                   help='seconds to wait before the first message, so subscribers match')
+    p.add_argument('--no-clock', action='store_true', help='do not publish /clock')
     p.set_defaults(func=lambda a: __import__('experiment_manager.replay_cmd',
                                              fromlist=['main']).main(a))
 
 
 def _add_animate(sub) -> None:
-    p = sub.add_parser('animate', help='a bag to GIF or MP4')
+    p = sub.add_parser('animate', help='a bag to GIF or MP4',
+                       description='Animate a trial from its /sim/swarm_state (and the '
+                       "robots' /status when recorded). MP4 needs ffmpeg.")
     p.add_argument('bag')
     p.add_argument('out', help='output file, .gif or .mp4')
-    p.add_argument('--every', type=int, default=20, help='one frame every N steps')
+    p.add_argument('--every', type=int, default=20,
+                   help='one frame every N steps (and the last step)')
     p.add_argument('--fps', type=int, default=15)
+    p.add_argument('--trail', type=float, default=30.0,
+                   help='simulated seconds of track drawn behind each robot (0: none, '
+                   '-1: the whole track)')
     p.set_defaults(func=lambda a: __import__('experiment_manager.animate_cmd',
                                              fromlist=['main']).main(a))
 
@@ -120,8 +148,12 @@ def main(argv=None) -> int:
     if '--ros-args' in argv:   # `ros2 run ... --ros-args ...`: ROS arguments are not ours
         argv = argv[:argv.index('--ros-args')]
     args = build_parser().parse_args(argv)
+    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return int(args.func(args) or 0)
+    except Terminated:
+        print('experiment: terminated', file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print('experiment: interrupted', file=sys.stderr)
         return 130

@@ -9,6 +9,7 @@ any error, so an interrupted trial still leaves a finished, readable bag.
 """
 
 import signal
+import struct
 
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
@@ -17,7 +18,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sbot_core.bag_io import BagRecorder
-from std_msgs.msg import String
+from std_msgs.msg import String, UInt64
 import swarm_interfaces.msg as sm
 import yaml
 
@@ -44,6 +45,22 @@ def trial_topics(robot_count: int, record_sensors: bool) -> dict:
     return topics
 
 
+def swarm_state_step(cdr: bytes) -> int | None:
+    """The `step` field of a serialized SwarmState, read without deserializing the message:
+    CDR header (4 bytes), stamp (2 x uint32), frame_id (uint32 length + bytes), then uint64
+    step aligned to 8 bytes relative to the end of the CDR header."""
+    try:
+        little = cdr[1] == 1
+        order = '<' if little else '>'
+        (length,) = struct.unpack_from(order + 'I', cdr, 12)
+        offset = 12 + 4 + length - 4          # relative to the end of the 4-byte CDR header
+        offset = (offset + 7) & ~7
+        (step,) = struct.unpack_from(order + 'Q', cdr, 4 + offset)
+        return step
+    except (struct.error, IndexError):
+        return None
+
+
 class RecorderNode(Node):
 
     def __init__(self) -> None:
@@ -65,6 +82,9 @@ class RecorderNode(Node):
         self._bag = BagRecorder()
         self._bag.open(bag, {t: name for t, (_, name) in topics.items()}, metadata=spec or {})
         self.messages = 0
+        # The last SwarmState step written, so a trial manager knows when the bag holds the
+        # trial's end before it stops the recorder.
+        self._progress_pub = self.create_publisher(UInt64, '/recorder/swarm_state_step', RELIABLE)
         for topic, (cls, _) in topics.items():
             qos = BEST_EFFORT if topic.endswith(('camera_scan', 'proximity', '/clock')) \
                 else RELIABLE
@@ -77,6 +97,10 @@ class RecorderNode(Node):
         # --use-sim-time` does, so a replay runs at the trial's own pace.
         self._bag.write_raw(topic, self.get_clock().now().nanoseconds, data)
         self.messages += 1
+        if topic == '/sim/swarm_state':
+            step = swarm_state_step(data)
+            if step is not None:
+                self._progress_pub.publish(UInt64(data=step))
 
     def close(self) -> None:
         self._bag.close()

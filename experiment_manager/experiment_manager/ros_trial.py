@@ -12,6 +12,7 @@ import os
 from pathlib import Path
 import signal
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -114,8 +115,11 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from std_msgs.msg import String
+    from std_msgs.msg import String, UInt64
+    from std_srvs.srv import Trigger
     from swarm_interfaces.msg import SwarmState
+
+    from experiment_manager.recorder_node import trial_topics
 
     bag = Path(bag)
     if bag.exists():
@@ -135,26 +139,9 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
     context = rclpy.Context()
     node = None
     accumulator = ScoreAccumulator(seed=spec.seed, strategy=spec.strategy)
-    seen = {'step': -1, 'faults': 0, 'nest': None, 'prey': None}
+    seen = {'step': -1, 'recorded': -1, 'faults': 0, 'nest': None, 'prey': None}
     try:
-        procs.start('recorder', [
-            executable('experiment_manager', 'recorder'), '--ros-args',
-            '-p', f'bag:={bag}', '-p', f'robot_count:={spec.robots}',
-            '-p', f'record_sensors:={str(spec.record_sensors).lower()}',
-            '-p', f'spec_file:={spec_file}', '-p', 'use_sim_time:=true'])
-        controller_names = _start_controllers(procs, spec, params_file)
-        procs.start('sim', [
-            executable('sbot_sim', 'sim'), '--ros-args',
-            '-p', f'robot_count:={spec.robots}', '-p', f'seed:={spec.seed}',
-            '-p', f'prey_distance:={float(spec.prey_distance)}',
-            '-p', f'lockstep:={str(spec.lockstep).lower()}',
-            '-p', f'max_steps:={spec.steps}',
-            '-p', f'real_time_factor:={float(spec.real_time_factor)}',
-            '-p', f'camera_range_noise:={float(spec.camera_range_noise)}',
-            '-p', f'camera_colour_noise:={float(spec.camera_colour_noise)}',
-            '-p', f'proximity_noise:={float(spec.proximity_noise)}'])
-
-        # The manager's own node: same domain, loopback discovery (env read by rclpy.init).
+        # The manager's own node first: same domain, loopback discovery (read by rclpy.init).
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         rclpy.init(context=context, domain_id=lease.domain_id,
                    signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
@@ -176,10 +163,57 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             if msg.step >= spec.steps or (spec.stop_on_success and score.prey_reached):
                 done['flag'] = True
 
-        node.create_subscription(SwarmState, '/sim/swarm_state', on_state,
-                                 QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        state_sub = node.create_subscription(
+            SwarmState, '/sim/swarm_state', on_state,
+            QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
         node.create_subscription(String, '/sim/faults', lambda m: node.get_logger().warning(
             m.data), 10)
+        start_client = node.create_client(Trigger, '/sim/start')
+        node.create_subscription(UInt64, '/recorder/swarm_state_step',
+                                 lambda m: seen.__setitem__('recorded', m.data),
+                                 QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+
+        procs.start('recorder', [
+            executable('experiment_manager', 'recorder'), '--ros-args',
+            '-p', f'bag:={bag}', '-p', f'robot_count:={spec.robots}',
+            '-p', f'record_sensors:={str(spec.record_sensors).lower()}',
+            '-p', f'spec_file:={spec_file}', '-p', 'use_sim_time:=true'])
+        controller_names = _start_controllers(procs, spec, params_file)
+        procs.start('sim', [
+            executable('sbot_sim', 'sim'), '--ros-args',
+            '-p', f'robot_count:={spec.robots}', '-p', f'seed:={spec.seed}',
+            '-p', f'prey_distance:={float(spec.prey_distance)}',
+            '-p', f'lockstep:={str(spec.lockstep).lower()}',
+            '-p', f'max_steps:={spec.steps}', '-p', 'start_paused:=true',
+            '-p', f'real_time_factor:={float(spec.real_time_factor)}',
+            '-p', f'camera_range_noise:={float(spec.camera_range_noise)}',
+            '-p', f'camera_colour_noise:={float(spec.camera_colour_noise)}',
+            '-p', f'proximity_noise:={float(spec.proximity_noise)}'])
+
+        # Step 0 only once everything that must hear it is connected: the recorder on every
+        # topic it records, the controllers, and this manager.
+        recorded = trial_topics(spec.robots, spec.record_sensors)
+        deadline = time.monotonic() + startup_timeout
+        while True:
+            missing = _unconnected(node, recorded)
+            if state_sub.get_publisher_count() == 0:
+                missing.append('manager <- /sim/swarm_state')
+            if not start_client.service_is_ready():
+                missing.append('/sim/start')
+            if not missing:
+                break
+            dead = procs.dead()
+            if dead:
+                name = sorted(dead)[0]
+                raise TrialFailed(f'{name} exited with {dead[name]} during start-up '
+                                  f'(log: {log_dir / (name + ".log")})')
+            if time.monotonic() > deadline:
+                raise TrialFailed(f'start-up incomplete after {startup_timeout} s: '
+                                  f'{", ".join(missing[:5])}{" ..." if len(missing) > 5 else ""}'
+                                  f' (logs: {log_dir})')
+            executor.spin_once(timeout_sec=0.1)
+        start_future = start_client.call_async(Trigger.Request())
+        executor.spin_until_future_complete(start_future, timeout_sec=10.0)
 
         last_progress = time.monotonic()
         first_deadline = time.monotonic() + startup_timeout
@@ -207,12 +241,22 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
                 raise TrialFailed(f'the trial stalled at step {seen["step"]} '
                                   f'(logs: {log_dir})')
     finally:
-        # Stop the sim first (no new messages), give the recorder a moment to receive what is
-        # in flight, then stop the recorder (it closes the bag) and the controllers.
+        # Stop the sim first (no new messages); let the recorder write up to the last step this
+        # manager saw, then stop the recorder (it closes the bag) and the controllers.
         procs.stop(['sim'])
-        time.sleep(0.5)
+        deadline = time.monotonic() + 10.0
+        while node is not None and seen['recorded'] < seen['step'] \
+                and time.monotonic() < deadline and 'recorder' not in procs.dead():
+            executor.spin_once(timeout_sec=0.05)
         procs.stop(['recorder'], timeout=30.0)
         procs.close()
+        if bag.is_dir() and not (bag / 'metadata.yaml').exists():
+            # The recorder died without closing the bag: rebuild what it had flushed.
+            from sbot_core.bag_io import BagError, recover_bag
+            try:
+                recover_bag(bag)
+            except BagError as exc:
+                print(f'experiment: {exc}', file=sys.stderr)
         if node is not None:
             node.destroy_node()
         if context.ok():
@@ -221,6 +265,20 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
     score = accumulator.result(t_exp=spec.duration)
     return RosTrialResult(spec, score, bag, time.perf_counter() - started, seen['step'] + 1,
                           seen['faults'], log_dir)
+
+
+def _unconnected(node, recorded: dict) -> list:
+    """What is not yet in the ROS graph: a recorder subscription or its topic's publisher."""
+    missing = []
+    for topic in recorded:
+        if topic == '/sim/faults':
+            continue   # published only on a fault
+        subs = node.get_subscriptions_info_by_topic(topic)
+        if not any(info.node_name == 'recorder' for info in subs):
+            missing.append(f'recorder <- {topic}')
+        elif not node.get_publishers_info_by_topic(topic):
+            missing.append(f'publisher of {topic}')
+    return missing
 
 
 def _start_controllers(procs: _Processes, spec: TrialSpec, params_file: Path) -> list:

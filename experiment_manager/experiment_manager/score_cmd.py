@@ -4,7 +4,7 @@ import argparse
 import json
 import sys
 
-from sbot_core.bag_io import BagError, score_bag
+from sbot_core.bag_io import BagError, recover_bag, score_bag
 
 COLUMNS = ('bag', 'strategy', 'seed', 'robots', 'success', 'completion_time', 'chains',
            'max_distance', 'steps')
@@ -14,6 +14,8 @@ def main(args: argparse.Namespace) -> int:
     rows, failed = [], 0
     for bag in args.bags:
         try:
+            if args.recover:
+                recover_bag(bag)
             score = score_bag(bag)
         except BagError as exc:
             failed += 1

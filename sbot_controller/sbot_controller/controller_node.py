@@ -12,6 +12,8 @@ import time
 
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data, ReliabilityPolicy
 from sbot_controller.conversions import camera_from_msg, proximity_from_msg
@@ -160,18 +162,25 @@ class ControllerNode(Node):
         self._wheels_pub.publish(wheels)
 
 
-def main(args=None) -> None:
+def main(args=None) -> int:
     rclpy.init(args=args)
     node = None
     try:
-        node = ControllerNode()
+        try:
+            node = ControllerNode()
+        except (ParameterException, ValueError) as exc:
+            # A refused start-up parameter (out of its descriptor's range, unknown strategy):
+            # say why in one line and exit non-zero, no traceback.
+            rclpy.logging.get_logger('controller').fatal(f'refused parameters: {exc}')
+            return 1
         rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    return 0
 
 
 if __name__ == '__main__':

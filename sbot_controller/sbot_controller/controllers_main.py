@@ -7,6 +7,7 @@ executor serves them all. Saves N-1 Python interpreters at the price of one core
 """
 
 import argparse
+import sys
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -27,7 +28,9 @@ def main(args=None) -> None:
     if len(seeds) != opts.robots:
         parser.error(f'--seeds has {len(seeds)} values for {opts.robots} robots')
     ros_args = ['--ros-args', '--params-file', opts.params_file] if opts.params_file else []
-    rclpy.init(args=['controllers'] + ros_args)
+    # The command line's own --ros-args (e.g. -p strategy:=static, use_sim_time) apply to
+    # every node too; --params-file comes after them.
+    rclpy.init(args=list(sys.argv if args is None else args) + ros_args)
     nodes = []
     executor = SingleThreadedExecutor()
     try:

@@ -24,6 +24,7 @@ from sbot_core.world import World
 from sbot_sim.conversions import camera_msg, proximity_msg, swarm_state_msg, time_msg
 from sbot_sim.markers import world_markers
 from std_msgs.msg import String
+from std_srvs.srv import Trigger
 from swarm_interfaces.msg import CameraScan, LedColour, Proximity, SwarmState, WheelSpeeds
 from swarm_interfaces.srv import ResetWorld
 from visualization_msgs.msg import MarkerArray
@@ -61,6 +62,9 @@ class SimNode(Node):
           'lock-step: wall time to wait for every controller to connect [s]'))
         d('real_time_factor', 1.0, _double(0.01, 1000.0,
           'free-running: simulated seconds per wall second'))
+        d('start_paused', False, ParameterDescriptor(
+            description='do not step until /sim/start is called (lets a trial manager make '
+                        'sure its recorder hears step 0)'))
         d('max_steps', 0, _int(0, 2**62, 'stop stepping after this many steps; 0: never'))
         d('markers_every', 5, _int(0, 1000000, 'publish /sim/markers every N steps; 0: never'))
         d('physics_substeps', WorldParams().physics_substeps, _int(1, 100,
@@ -89,11 +93,14 @@ class SimNode(Node):
         self._marker_pub = self.create_publisher(MarkerArray, '/sim/markers', 10)
         self._fault_pub = self.create_publisher(String, '/sim/faults', RELIABLE)
         self.create_service(ResetWorld, '/sim/reset_world', self._on_reset)
+        self._started = not bool(g('start_paused').value)
+        self.create_service(Trigger, '/sim/start', self._on_start)
         self._world = None
         self._robot_io = []
         self._reset_request = None
         self._build_world(int(g('seed').value), int(g('robot_count').value),
                           float(g('prey_distance').value))
+        self.get_logger().info('ready')
 
     # -- world and per-robot topics ---------------------------------------------------------
 
@@ -109,6 +116,8 @@ class SimNode(Node):
         self._wheels = [WheelCommand.stop() for _ in range(robot_count)]
         self._cmd_time = [time.monotonic()] * robot_count
         self._faults = [False] * robot_count
+        #: Robots whose command timed out: not waited for again until they answer a step.
+        self._silent = set()
         self.get_logger().info(
             f'world: {robot_count} s-bots, seed {seed}, '
             f'prey {"at %.2f m" % prey_distance if prey_distance > 0 else "none"}, '
@@ -175,6 +184,12 @@ class SimNode(Node):
         response.message = f'reset: {request.robot_count} s-bots, seed {request.seed}'
         return response
 
+    def _on_start(self, request, response):
+        response.success = True
+        response.message = 'already running' if self._started else 'started'
+        self._started = True
+        return response
+
     # -- publishing -------------------------------------------------------------------------
 
     def _stamp_ns(self) -> int:
@@ -206,20 +221,26 @@ class SimNode(Node):
 
     def wait_for_controllers(self, executor, timeout: float) -> None:
         deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
+        while True:
             missing = [io['name'] for io in self._robot_io[:self._count]
                        if io['scan'].get_subscription_count() == 0]
             if not missing:
                 return
+            if time.monotonic() >= deadline:
+                break
             executor.spin_once(timeout_sec=0.05)
         self.get_logger().warning(f'starting without controllers for: {", ".join(missing)}')
 
     def run(self, executor) -> None:
+        if not self._started:
+            self.get_logger().info('paused: waiting for /sim/start')
+            while rclpy.ok() and not self._started:
+                executor.spin_once(timeout_sec=0.05)
         if self._lockstep:
             self.wait_for_controllers(
                 executor, float(self.get_parameter('startup_timeout').value))
         self._publish_clock()
-        self.get_logger().info('ready')
+        self.get_logger().info('stepping')
         next_tick = time.monotonic()
         while rclpy.ok():
             if self._max_steps and self._world.step_index >= self._max_steps:
@@ -254,14 +275,21 @@ class SimNode(Node):
 
     def _gather_commands(self, executor, readings) -> bool:
         """Spin until every robot answered this step, re-sending to silent ones; False on a
-        reset during the wait."""
+        reset during the wait.
+
+        A robot that missed the command timeout once is not waited for again (its wheels stay
+        stopped) until it answers a step: one dead controller must not slow the trial down
+        by command_timeout at every step."""
         step = self._world.step_index
         start = last_send = time.monotonic()
-        pending = set(range(self._count))
+
+        def answered(i: int) -> bool:
+            io = self._robot_io[i]
+            return io['wheels_step'] == step and io['led_step'] == step
+
+        pending = set(range(self._count)) - self._silent
         while rclpy.ok():
-            pending = {i for i in pending
-                       if self._robot_io[i]['wheels_step'] != step
-                       or self._robot_io[i]['led_step'] != step}
+            pending = {i for i in pending if not answered(i)}
             if not pending:
                 break
             now = time.monotonic()
@@ -273,13 +301,18 @@ class SimNode(Node):
             executor.spin_once(timeout_sec=0.05)
             if self._reset_request:
                 return False
+        executor.spin_once(timeout_sec=0.0)
         for i in range(self._count):
-            fault = i in pending
-            if fault and not self._faults[i]:
+            fault = not answered(i)
+            if fault and i not in self._silent:
+                self._silent.add(i)
                 self.get_logger().error(
                     f'sbot_{i}: no command for step {step} within {self._command_timeout} s; '
-                    'wheels stopped')
+                    'wheels stopped until it answers again')
                 self._fault_pub.publish(String(data=f'sbot_{i} step {step}: command timeout'))
+            elif not fault and i in self._silent:
+                self._silent.discard(i)
+                self.get_logger().info(f'sbot_{i}: answering again at step {step}')
             self._faults[i] = fault
             if fault:
                 self._wheels[i] = WheelCommand.stop()

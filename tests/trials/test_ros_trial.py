@@ -1,0 +1,146 @@
+"""Trials through the real ROS graph: faithful to the headless run, recorded, robust to faults."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import psutil
+import pytest
+
+from sbot_core.bag_io import read_swarm_states, score_bag
+from sbot_core.headless import run_headless
+from sbot_core.trial_spec import TrialSpec
+
+from helpers.ros_process import executable
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+#: Short goal-search trials: long enough for chains to form and a member to light up.
+SPEC = TrialSpec(strategy='moving', robots=5, prey_distance=1.8, duration=25.0, seed=11,
+                 p_expl_to_chain=0.05, p_chain_to_expl=0.01)
+
+
+def _experiment(*args, **kwargs) -> subprocess.Popen:
+    return subprocess.Popen([str(executable('experiment_manager', 'experiment')), *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            **kwargs)
+
+
+def _run_trial(spec: TrialSpec, bag, *extra) -> dict:
+    proc = _experiment('trial', '--strategy', spec.strategy, '--robots', str(spec.robots),
+                       '--prey-distance', str(spec.prey_distance), '--seed', str(spec.seed),
+                       '--duration', str(spec.duration),
+                       '--p-expl-to-chain', str(spec.p_expl_to_chain),
+                       '--p-chain-to-expl', str(spec.p_chain_to_expl),
+                       '--bag', str(bag), '--json', *extra)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _assert_bag_equals_headless(bag, spec: TrialSpec) -> None:
+    series = read_swarm_states(bag)
+    headless = run_headless(spec, record=True)
+    steps, poses, colours = headless.record.arrays()
+    assert list(series.steps) == list(steps), 'the bag misses or repeats steps'
+    # Bit-identical: the same float32 readings reach the same controller code.
+    np.testing.assert_array_equal(series.positions, poses[:, :, :2])
+    np.testing.assert_array_equal(series.yaws, poses[:, :, 2])
+    np.testing.assert_array_equal(series.colours, colours)
+    assert score_bag(bag) == headless.score
+
+
+def test_ros_graph_trial_equals_headless_step_for_step(tmp_path):
+    row = _run_trial(SPEC, tmp_path / 'bag')
+    assert row['mode'] == 'ros' and row['command_faults'] == 0
+    assert row['steps_seen'] == SPEC.steps + 1
+    _assert_bag_equals_headless(tmp_path / 'bag', SPEC)
+    # Something happened: chains formed, robots moved, so equality is not between two stills.
+    series = read_swarm_states(tmp_path / 'bag')
+    assert np.abs(series.positions[-1] - series.positions[0]).max() > 0.05
+    assert (series.colours[-1] != 4).any(), 'no robot became a chain-member'
+    # The live score printed by `trial` is the recorded bag's score.
+    rescored = score_bag(tmp_path / 'bag').to_json_dict()
+    for key in ('success', 'completion_time', 'chains', 'max_distance', 'seed', 'strategy'):
+        assert rescored[key] == row[key], key
+
+
+def test_single_process_controllers_give_the_same_trial(tmp_path):
+    spec = SPEC.with_(seed=12, duration=15.0, single_process=True)
+    _run_trial(spec, tmp_path / 'bag', '--single-process')
+    _assert_bag_equals_headless(tmp_path / 'bag', spec)
+
+
+def test_two_trials_at_once_do_not_hear_each_other(tmp_path):
+    specs = [SPEC.with_(seed=21, duration=15.0), SPEC.with_(seed=22, duration=15.0)]
+    procs = [_experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed',
+                         str(s.seed), '--duration', '15', '--p-expl-to-chain', '0.05',
+                         '--bag', str(tmp_path / f'bag{s.seed}'), '--json') for s in specs]
+    for proc in procs:
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+    for spec in specs:
+        series = read_swarm_states(tmp_path / f'bag{spec.seed}')
+        assert series.robot_count == 5
+        # Cross-talk would add robots, steps or commands of the other trial: equality fails.
+        _assert_bag_equals_headless(tmp_path / f'bag{spec.seed}', spec)
+
+
+def _wait_for_steps(bag_logs, proc, minimum_s: float = 60.0) -> None:
+    deadline = time.monotonic() + minimum_s
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, proc.stderr.read()
+        if (bag_logs / 'sim.log').exists() and 'stepping' in (bag_logs / 'sim.log').read_text():
+            time.sleep(3.0)
+            return
+        time.sleep(0.2)
+    raise AssertionError('the trial never started stepping')
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_interrupted_trial_leaves_a_readable_bag_and_no_process(tmp_path, sig):
+    bag = tmp_path / 'bag'
+    proc = _experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed', '5',
+                       '--duration', '1000', '--bag', str(bag), '--json')
+    _wait_for_steps(tmp_path / 'bag_logs', proc)
+    children = psutil.Process(proc.pid).children(recursive=True)
+    assert len(children) >= 7, 'expected sim, recorder and 5 controllers'
+    proc.send_signal(sig)
+    proc.communicate(timeout=60)
+    assert proc.returncode != 0
+    gone, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive, f'left behind: {[p.cmdline() for p in alive]}'
+    series = read_swarm_states(bag)
+    assert 10 < len(series) < 10001
+    assert list(series.steps) == list(range(len(series))), 'steps missing in the bag'
+    score = score_bag(bag)
+    assert score.robots == 5
+
+
+def test_a_crashed_controller_is_survived_and_recorded(tmp_path):
+    bag = tmp_path / 'bag'
+    proc = _experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed', '6',
+                       '--duration', '20', '--bag', str(bag), '--json')
+    _wait_for_steps(tmp_path / 'bag_logs', proc)
+    victim = [p for p in psutil.Process(proc.pid).children(recursive=True)
+              if '__ns:=/sbot_2' in ' '.join(p.cmdline())]
+    assert len(victim) == 1
+    victim[0].kill()
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    row = json.loads(out.strip().splitlines()[-1])
+    assert row['command_faults'] > 0
+    series = read_swarm_states(bag)
+    assert len(series) == 201
+    robot = series.names.index('sbot_2')
+    assert series.faults[-1, robot], 'the dead robot is not marked as faulty'
+    assert not series.faults[-1, [i for i in range(5) if i != robot]].any()
+    # Its wheels were stopped: it no longer moves once the fault is recorded.
+    first_fault = int(np.argmax(series.faults[:, robot]))
+    assert np.allclose(series.positions[first_fault + 1:, robot],
+                       series.positions[first_fault + 1, robot], atol=1e-3)
+    assert 'sbot_2' in err or 'controller_2' in err
