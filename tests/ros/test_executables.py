@@ -26,7 +26,8 @@ def test_executable_is_installed_where_ros2_run_looks(package, name):
 @pytest.mark.parametrize('package,name', NODES)
 def test_node_starts_and_stops_on_ctrl_c(package, name, ros_domain, tmp_path):
     log = tmp_path / f'{name}.log'
-    proc = start([executable(package, name), '--ros-args', '-r', '__ns:=/sbot_0'],
+    extra = ['-p', f'bag:={tmp_path / "bag"}'] if name == 'recorder' else []
+    proc = start([executable(package, name), '--ros-args', '-r', '__ns:=/sbot_0', *extra],
                  log_path=log)
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline and 'ready' not in log.read_text():
@@ -35,6 +36,8 @@ def test_node_starts_and_stops_on_ctrl_c(package, name, ros_domain, tmp_path):
     assert 'ready' in log.read_text(), log.read_text()
     assert stop(proc) == 0, log.read_text()
     assert 'Traceback' not in log.read_text(), log.read_text()
+    if name == 'recorder':
+        assert (tmp_path / 'bag' / 'metadata.yaml').is_file(), 'Ctrl-C left an unfinished bag'
 
 
 def test_experiment_cli_answers_help():
