@@ -116,8 +116,11 @@ class SimNode(Node):
         self._wheels = [WheelCommand.stop() for _ in range(robot_count)]
         self._cmd_time = [time.monotonic()] * robot_count
         self._faults = [False] * robot_count
-        #: Robots whose command timed out: not waited for again until they answer a step.
-        self._silent = set()
+        #: Robots whose command timed out -> the step they missed: not waited for again until
+        #: they answer a step (that one or a later one, late or not).
+        self._silent = {}
+        for io in self._robot_io:
+            io['wheels_step'] = io['led_step'] = -1   # answers to the old world's steps
         self.get_logger().info(
             f'world: {robot_count} s-bots, seed {seed}, '
             f'prey {"at %.2f m" % prey_distance if prey_distance > 0 else "none"}, '
@@ -287,7 +290,7 @@ class SimNode(Node):
             io = self._robot_io[i]
             return io['wheels_step'] == step and io['led_step'] == step
 
-        pending = set(range(self._count)) - self._silent
+        pending = set(range(self._count)) - set(self._silent)
         while rclpy.ok():
             pending = {i for i in pending if not answered(i)}
             if not pending:
@@ -302,16 +305,22 @@ class SimNode(Node):
             if self._reset_request:
                 return False
         executor.spin_once(timeout_sec=0.0)
+        if self._reset_request:
+            return False   # a reset in that last spin: the new world starts at step 0 too
         for i in range(self._count):
             fault = not answered(i)
             if fault and i not in self._silent:
-                self._silent.add(i)
+                self._silent[i] = step
                 self.get_logger().error(
                     f'sbot_{i}: no command for step {step} within {self._command_timeout} s; '
                     'wheels stopped until it answers again')
                 self._fault_pub.publish(String(data=f'sbot_{i} step {step}: command timeout'))
-            elif not fault and i in self._silent:
-                self._silent.discard(i)
+            elif i in self._silent and (not fault or
+                                        self._robot_io[i]['wheels_step'] >= self._silent[i]):
+                # It answered again, maybe too late for this step: when every robot is silent
+                # nothing is waited for and steps are too short for any answer to be in time,
+                # so a late answer counts as alive; it is waited for again from the next step.
+                del self._silent[i]
                 self.get_logger().info(f'sbot_{i}: answering again at step {step}')
             self._faults[i] = fault
             if fault:
