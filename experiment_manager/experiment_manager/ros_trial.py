@@ -105,9 +105,41 @@ class _Processes:
             log.close()
 
 
+class TrialGraph:
+    """The commands of a trial's simulator and controllers, as `ros2 run` would start them.
+
+    A benchmark substitutes its own (bench/bench_ros_graph.py runs the bare baseline graph
+    through the same manager, start-up protocol and recorder).
+    """
+
+    def sim_command(self, spec: TrialSpec) -> list:
+        return [
+            executable('sbot_sim', 'sim'), '--ros-args',
+            '-p', f'robot_count:={spec.robots}', '-p', f'seed:={spec.seed}',
+            '-p', f'prey_distance:={float(spec.prey_distance)}',
+            '-p', f'lockstep:={str(spec.lockstep).lower()}',
+            '-p', f'max_steps:={spec.steps}', '-p', 'start_paused:=true',
+            '-p', f'real_time_factor:={float(spec.real_time_factor)}',
+            '-p', f'camera_range_noise:={float(spec.camera_range_noise)}',
+            '-p', f'camera_colour_noise:={float(spec.camera_colour_noise)}',
+            '-p', f'proximity_noise:={float(spec.proximity_noise)}']
+
+    def controller_commands(self, spec: TrialSpec, params_file: Path) -> list:
+        """(process name, command) pairs: one process per robot, or one for all."""
+        seeds = [controller_seed(spec.seed, i) for i in range(spec.robots)]
+        if spec.single_process:
+            return [('controllers', [
+                executable('sbot_controller', 'controllers'), '--robots', spec.robots,
+                '--seeds', ','.join(str(s) for s in seeds), '--params-file', params_file])]
+        return [(f'controller_{i}', [
+            executable('sbot_controller', 'controller'), '--ros-args',
+            '-r', f'__ns:=/sbot_{i}', '--params-file', params_file, '-p', f'seed:={seed}'])
+            for i, seed in enumerate(seeds)]
+
+
 def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | None = None,
-                  startup_timeout: float = 120.0, stall_timeout: float = 60.0
-                  ) -> RosTrialResult:
+                  startup_timeout: float = 120.0, stall_timeout: float = 60.0,
+                  graph: TrialGraph | None = None) -> RosTrialResult:
     """Run `spec` through the ROS graph, recording `bag` (a folder that must not exist).
 
     `progress(step, steps, score)` is called for every SwarmState received.
@@ -178,17 +210,12 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             '-p', f'bag:={bag}', '-p', f'robot_count:={spec.robots}',
             '-p', f'record_sensors:={str(spec.record_sensors).lower()}',
             '-p', f'spec_file:={spec_file}', '-p', 'use_sim_time:=true'])
-        controller_names = _start_controllers(procs, spec, params_file)
-        procs.start('sim', [
-            executable('sbot_sim', 'sim'), '--ros-args',
-            '-p', f'robot_count:={spec.robots}', '-p', f'seed:={spec.seed}',
-            '-p', f'prey_distance:={float(spec.prey_distance)}',
-            '-p', f'lockstep:={str(spec.lockstep).lower()}',
-            '-p', f'max_steps:={spec.steps}', '-p', 'start_paused:=true',
-            '-p', f'real_time_factor:={float(spec.real_time_factor)}',
-            '-p', f'camera_range_noise:={float(spec.camera_range_noise)}',
-            '-p', f'camera_colour_noise:={float(spec.camera_colour_noise)}',
-            '-p', f'proximity_noise:={float(spec.proximity_noise)}'])
+        graph = graph or TrialGraph()
+        controller_names = []
+        for name, cmd in graph.controller_commands(spec, params_file):
+            procs.start(name, cmd)
+            controller_names.append(name)
+        procs.start('sim', graph.sim_command(spec))
 
         # Step 0 only once everything that must hear it is connected: the recorder on every
         # topic it records, the controllers, and this manager.
@@ -279,20 +306,3 @@ def _unconnected(node, recorded: dict) -> list:
         elif not node.get_publishers_info_by_topic(topic):
             missing.append(f'publisher of {topic}')
     return missing
-
-
-def _start_controllers(procs: _Processes, spec: TrialSpec, params_file: Path) -> list:
-    seeds = [controller_seed(spec.seed, i) for i in range(spec.robots)]
-    if spec.single_process:
-        procs.start('controllers', [
-            executable('sbot_controller', 'controllers'), '--robots', spec.robots,
-            '--seeds', ','.join(str(s) for s in seeds), '--params-file', params_file])
-        return ['controllers']
-    names = []
-    for i, seed in enumerate(seeds):
-        name = f'controller_{i}'
-        procs.start(name, [
-            executable('sbot_controller', 'controller'), '--ros-args',
-            '-r', f'__ns:=/sbot_{i}', '--params-file', params_file, '-p', f'seed:={seed}'])
-        names.append(name)
-    return names

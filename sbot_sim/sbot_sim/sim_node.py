@@ -146,12 +146,14 @@ class SimNode(Node):
             self.get_logger().warning(f'sbot_{i}: refused non-finite wheel speeds '
                                       f'({left}, {right})', throttle_duration_sec=2.0)
             return
-        v_max = self._params.v_max
-        if abs(left) > v_max or abs(right) > v_max:
+        # The world clips to v_max; only say so for more than float32 rounding of v_max (a
+        # controller at full speed sends float32(0.075) = 0.0750000030 m/s).
+        limit = self._params.v_max * (1.0 + 1e-6)
+        if abs(left) > limit or abs(right) > limit:
             self.get_logger().warning(f'sbot_{i}: wheel speeds ({left:.4f}, {right:.4f}) m/s '
-                                      f'clipped to v_max {v_max}', throttle_duration_sec=5.0)
-        self._wheels[i] = WheelCommand(min(max(left, -v_max), v_max),
-                                       min(max(right, -v_max), v_max))
+                                      f'clipped to v_max {self._params.v_max}',
+                                      throttle_duration_sec=5.0)
+        self._wheels[i] = WheelCommand(left, right)
         self._cmd_time[i] = time.monotonic()
         self._robot_io[i]['wheels_step'] = int(msg.step)
 

@@ -1,0 +1,116 @@
+"""ROS-graph trial speed and memory (issue 7, targets 2 and 5), side by side with the bare graph.
+
+    python bench/bench_ros_graph.py                 # 10 robots, then 20 and 50
+    python bench/bench_ros_graph.py --robots 10 --steps 600
+
+For each robot count it runs, in the same process and one after the other:
+- the real lock-stepped trial (simulator, one controller process per robot, recorder), and
+- the bare baseline: the same processes and topics, lock-stepped, with trivial payloads and no
+  work (bench/baseline_nodes.py), through the same manager, start-up protocol and recorder.
+The stepping rate is measured on /sim/swarm_state from step 20 on (start-up excluded), as
+simulated seconds per wall second. Peak resident memory is the sum over all the trial's
+processes (manager included), sampled while it runs. The real trial's score is checked against
+the headless run of the same seed, so a fast wrong answer cannot pass.
+"""
+
+import argparse
+from pathlib import Path
+import sys
+import tempfile
+import time
+
+import psutil
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / 'src'))
+
+from experiment_manager.ros_trial import run_ros_trial, TrialGraph  # noqa: E402
+from sbot_core.headless import run_headless  # noqa: E402
+from sbot_core.trial_spec import TrialSpec  # noqa: E402
+
+BASELINE = REPO / 'bench' / 'baseline_nodes.py'
+RATE_TARGET = 10.0         # [x real time], 10 robots
+RATIO_TARGET = 0.4         # real / bare
+MEMORY_TARGET = 2 * 1024   # [MiB], 10 robots, all processes together
+
+
+class BareGraph(TrialGraph):
+    def sim_command(self, spec: TrialSpec) -> list:
+        return [sys.executable, BASELINE, 'sim', '--robots', spec.robots, '--steps', spec.steps]
+
+    def controller_commands(self, spec: TrialSpec, params_file: Path) -> list:
+        return [(f'controller_{i}', [sys.executable, BASELINE, 'controller', '--ns',
+                                     f'/sbot_{i}']) for i in range(spec.robots)]
+
+
+class Meter:
+    """Progress callback: step times for the rate, and the processes' resident memory."""
+
+    def __init__(self) -> None:
+        self.times = {}
+        self.peak_rss = 0
+        self._me = psutil.Process()
+
+    def __call__(self, step: int, steps: int, score) -> None:
+        self.times[step] = time.perf_counter()
+        if step % 25 == 0:
+            rss = 0
+            for proc in [self._me] + self._me.children(recursive=True):
+                try:
+                    rss += proc.memory_info().rss
+                except psutil.Error:
+                    pass
+            self.peak_rss = max(self.peak_rss, rss)
+
+    def rate(self, t_control: float = 0.1, skip: int = 20) -> float:
+        """Simulated seconds per wall second after the first `skip` steps."""
+        steps = sorted(self.times)
+        first, last = steps[min(skip, len(steps) - 1)], steps[-1]
+        wall = self.times[last] - self.times[first]
+        return (last - first) * t_control / wall if wall > 0 else float('nan')
+
+
+def measure(spec: TrialSpec, graph: TrialGraph | None, workdir: Path, label: str):
+    meter = Meter()
+    result = run_ros_trial(spec, workdir / f'{label}_{spec.robots}', progress=meter,
+                           graph=graph)
+    return meter, result
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--robots', type=int, nargs='*', default=[10, 20, 50])
+    parser.add_argument('--steps', type=int, default=600, help='control steps per trial')
+    parser.add_argument('--seed', type=int, default=3)
+    args = parser.parse_args()
+    ok = True
+    print(f'{"robots":>6} {"graph":>6} {"x real time":>12} {"steps/s":>8} {"peak RSS MiB":>13}')
+    with tempfile.TemporaryDirectory(prefix='bench_ros_') as tmp:
+        for robots in args.robots:
+            spec = TrialSpec(strategy='moving', robots=robots, prey_distance=2.7,
+                             seed=args.seed, duration=args.steps * 0.1,
+                             p_expl_to_chain=0.01, p_chain_to_expl=0.01)
+            real, result = measure(spec, None, Path(tmp), 'real')
+            bare, _ = measure(spec, BareGraph(), Path(tmp), 'bare')
+            for name, meter in (('real', real), ('bare', bare)):
+                print(f'{robots:>6} {name:>6} {meter.rate():>12.1f} {meter.rate() * 10:>8.1f} '
+                      f'{meter.peak_rss / 2**20:>13.0f}')
+            ratio = real.rate() / bare.rate()
+            expected = run_headless(spec).score
+            same = result.score == expected
+            print(f'{robots:>6} ratio real/bare {ratio:.2f}; score equals headless: {same}')
+            ok &= same
+            if robots == 10:
+                checks = [(f'10 robots >= {RATE_TARGET:.0f}x real time', real.rate() >=
+                           RATE_TARGET),
+                          (f'real/bare >= {RATIO_TARGET}', ratio >= RATIO_TARGET),
+                          (f'peak RSS <= {MEMORY_TARGET} MiB',
+                           real.peak_rss / 2**20 <= MEMORY_TARGET)]
+                for text, passed in checks:
+                    print(f'   {"PASS" if passed else "FAIL"}  {text}')
+                    ok &= passed
+    return 0 if ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
