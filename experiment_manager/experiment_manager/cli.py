@@ -74,13 +74,16 @@ def _add_sweep(sub) -> None:
     p = sub.add_parser('sweep', help='run a parameter sweep on Dask',
                        description='Run a grid of trials on a Dask cluster, resumably.')
     p.add_argument('config', help='sweep YAML file')
-    p.add_argument('--results', help='results file (CSV); default results/<sweep name>.csv')
+    p.add_argument('--results', help='results file (CSV), appended to and resumed from; '
+                   'default results/<sweep name>.csv (with --ros: <sweep name>_ros.csv, the '
+                   'bags in <sweep name>_ros_bags/)')
     p.add_argument('--scheduler', help='address of an existing Dask scheduler (tcp://...)')
     p.add_argument('--workers', type=int, help='local cluster: worker processes (default: '
                    'one per core)')
     p.add_argument('--threads', type=int, default=1, help='local cluster: threads per worker')
     p.add_argument('--memory-limit', default='auto', help="local cluster: per worker, e.g. '2GiB'")
-    p.add_argument('--ros', action='store_true', help='ROS-graph trials instead of headless')
+    p.add_argument('--ros', action='store_true', help='ROS-graph trials instead of headless '
+                   '(each in its own ROS domain, a bag per trial)')
     p.add_argument('--limit', type=int, help='only the first N trials of the grid (in its '
                    'seed-major order)')
     p.add_argument('--retry-errors', action='store_true',
@@ -113,6 +116,9 @@ def _add_replay(sub) -> None:
     p.add_argument('--delay', type=float, default=1.0,
                    help='seconds to wait before the first message, so subscribers match')
     p.add_argument('--no-clock', action='store_true', help='do not publish /clock')
+    p.add_argument('--wait-for-subscribers', action='store_true',
+                   help='before the first message, wait until every replayed topic (and '
+                   '/clock) has a subscriber; then --delay')
     p.set_defaults(func=lambda a: __import__('experiment_manager.replay_cmd',
                                              fromlist=['main']).main(a))
 

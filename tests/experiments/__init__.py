@@ -1,0 +1,1 @@
+"""Sweeps, plots, replay and animation (issue 6)."""
