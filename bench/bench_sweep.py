@@ -1,0 +1,70 @@
+"""Sweep throughput on Dask (issue 7, target 4): 2 workers at least 1.8x the trials per hour of 1.
+
+    python bench/bench_sweep.py
+    python bench/bench_sweep.py --trials 16 --duration 200
+
+The same small sweep (10 robots, moving, prey at 1.80 m, P = 0.01/0.01, consecutive seeds) is
+run on a local cluster of 1 worker process and then of 2, each task being the sweep's own
+`run_trial`. The clock runs from submitting the first trial to the last result; cluster start-up
+is excluded, as it is paid once per sweep, not per trial. Both runs must give the same rows.
+"""
+
+import argparse
+import logging
+from pathlib import Path
+import sys
+import time
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / 'src'))
+
+from distributed import as_completed, Client, LocalCluster  # noqa: E402
+from experiment_manager.sweep import run_trial  # noqa: E402
+from sbot_core.trial_spec import TrialSpec  # noqa: E402
+
+TARGET = 1.8
+
+
+def run(specs: list, workers: int) -> tuple[float, dict]:
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        client.wait_for_workers(workers)
+        # Warm each worker up (imports, pybullet) outside the timed part.
+        client.run(lambda: __import__('sbot_core.headless'))
+        started = time.perf_counter()
+        futures = [client.submit(run_trial, s, pure=False) for s in specs]
+        rows = {}
+        for future in as_completed(futures):
+            row = future.result()
+            rows[row['trial_id']] = row
+        return time.perf_counter() - started, rows
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--trials', type=int, default=12)
+    parser.add_argument('--duration', type=float, default=150.0, help='simulated s per trial')
+    args = parser.parse_args()
+    specs = [TrialSpec(strategy='moving', robots=10, prey_distance=1.8, seed=seed,
+                       duration=args.duration).to_dict() for seed in range(args.trials)]
+    figures = {}
+    for workers in (1, 2):
+        wall, rows = run(specs, workers)
+        errors = [r for r in rows.values() if r['status'] != 'ok']
+        figures[workers] = (wall, rows)
+        print(f'{workers} worker{"s" if workers > 1 else " "}: {len(rows)} trials in '
+              f'{wall:6.1f} s = {3600 * len(rows) / wall:7.0f} trials/hour'
+              f'{f", {len(errors)} errors" if errors else ""}', flush=True)
+    speedup = figures[1][0] / figures[2][0]
+    keys = ('success', 'completion_time', 'chains', 'max_distance')
+    same = all(all(figures[1][1][t][k] == figures[2][1][t][k] for k in keys)
+               for t in figures[1][1])
+    print(f'speed-up 2 workers / 1 worker: {speedup:.2f}x; same results: {same}')
+    passed = speedup >= TARGET and same
+    print(f'   {"PASS" if passed else "FAIL"}  2 workers >= {TARGET}x the trials per hour of 1')
+    return 0 if passed else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
