@@ -22,6 +22,7 @@ from sbot_core.seeding import controller_seed
 from sbot_core.trial_spec import TrialSpec
 import yaml
 
+
 class TrialFailed(RuntimeError):
     """The trial could not run to its end (a process died, nothing arrived...)."""
 

@@ -48,7 +48,8 @@ def results(tmp_path_factory) -> Path:
                             strategy=strategy, robots=robots, p_expl_to_chain=pe,
                             p_chain_to_expl=pc, seed=seed, duration=500.0,
                             chains=KNOWN_CHAINS[seed] if known else (i + seed) % 4,
-                            max_distance=KNOWN_REACH[seed] if known else 0.3 * (i + j) + 0.1 * seed,
+                            max_distance=(KNOWN_REACH[seed] if known
+                                          else 0.3 * (i + j) + 0.1 * seed),
                             success=False, completion_time=500.0))
     for strategy, distances in (('static', (1.8, 2.25)), ('moving', (1.8, 2.25, 3.15))):
         for prey in distances:

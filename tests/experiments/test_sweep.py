@@ -22,7 +22,7 @@ SWEEPS = REPO / 'experiment_manager' / 'config' / 'sweeps'
 GRID = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
 
 
-# -- the shipped sweep files ---------------------------------------------------------------------
+# -- the shipped sweep files ----------------------------------------------------------------------
 
 def test_full_chain_formation_sweep_is_the_source_experiment():
     trials = load_sweep(SWEEPS / 'chain_formation.yaml').trials()
@@ -59,7 +59,7 @@ def test_small_sweeps_are_small():
         assert len({t.spec.seed for t in trials}) == 2
 
 
-# -- ids and validation ----------------------------------------------------------------------------
+# -- ids and validation ---------------------------------------------------------------------------
 
 def test_trial_id_is_a_stable_hash_of_the_full_spec():
     spec = TrialSpec(strategy='static', robots=5, seed=3, duration=50.0)
@@ -101,7 +101,7 @@ def test_duplicate_trials_of_overlapping_sub_grids_run_once():
     assert [t.spec.seed for t in trials] == [0, 0, 0, 1, 1, 1]
 
 
-# -- the trial function and the results file -------------------------------------------------------
+# -- the trial function and the results file ------------------------------------------------------
 
 def test_a_trial_that_fails_at_run_time_returns_an_error_row():
     # valid for TrialSpec (robots <= 500), impossible for the world: 60 s-bots do not fit
@@ -154,7 +154,7 @@ def test_latest_rows_prefers_the_successful_attempt():
     assert sorted(r['n'] for r in latest_rows(rows)) == [2, 4]
 
 
-# -- end to end on Dask ----------------------------------------------------------------------------
+# -- end to end on Dask ---------------------------------------------------------------------------
 
 SWEEP = textwrap.dedent("""\
     name: e2e

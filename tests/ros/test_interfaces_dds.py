@@ -75,7 +75,8 @@ def test_every_custom_type_round_trips_between_processes(ros_domain, tmp_path):
         for name, msg in sent.items():
             pubs[name].publish(msg)
         assert wait_for(lambda: len(received) == len(sent), 20, spin), \
-            f'missing echoes: {set(sent) - set(received)}; log: {(tmp_path / "echo.log").read_text()}'
+            f'missing echoes: {set(sent) - set(received)}; ' \
+            f'log: {(tmp_path / "echo.log").read_text()}'
         for name, msg in sent.items():
             assert received[name] == msg, name
         # A field-level spot check, so equality cannot hold for two empty messages.

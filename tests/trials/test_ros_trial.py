@@ -1,10 +1,8 @@
 """Trials through the real ROS graph: faithful to the headless run, recorded, robust to faults."""
 
 import json
-import os
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
