@@ -10,6 +10,7 @@ any error, so an interrupted trial still leaves a finished, readable bag.
 
 import signal
 import struct
+import time
 
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
@@ -61,6 +62,17 @@ def swarm_state_step(cdr: bytes) -> int | None:
         return None
 
 
+def clock_ns(cdr: bytes) -> int | None:
+    """The time of a serialized rosgraph_msgs/Clock: int32 sec, uint32 nanosec after the
+    4-byte CDR header."""
+    try:
+        order = '<' if cdr[1] == 1 else '>'
+        sec, nanosec = struct.unpack_from(order + 'iI', cdr, 4)
+        return sec * 1_000_000_000 + nanosec
+    except (struct.error, IndexError):
+        return None
+
+
 class RecorderNode(Node):
 
     def __init__(self) -> None:
@@ -82,6 +94,7 @@ class RecorderNode(Node):
         self._bag = BagRecorder()
         self._bag.open(bag, {t: name for t, (_, name) in topics.items()}, metadata=spec or {})
         self.messages = 0
+        self._sim_ns = None
         # The last SwarmState step written, so a trial manager knows when the bag holds the
         # trial's end before it stops the recorder.
         self._progress_pub = self.create_publisher(UInt64, '/recorder/swarm_state_step', RELIABLE)
@@ -93,9 +106,16 @@ class RecorderNode(Node):
         self.get_logger().info(f'ready: recording {len(topics)} topics to {bag}')
 
     def _write(self, topic: str, data: bytes) -> None:
-        # Stamped with the node clock: sim time under use_sim_time, as `ros2 bag record
-        # --use-sim-time` does, so a replay runs at the trial's own pace.
-        self._bag.write_raw(topic, self.get_clock().now().nanoseconds, data)
+        # Log time: the simulated time of the latest /clock, as `ros2 bag record
+        # --use-sim-time` stamps, so a replay runs at the trial's own pace; read from the
+        # recorded /clock bytes themselves rather than through a TimeSource (one callback less
+        # per step). Wall time until a /clock arrives (a real robot's bag).
+        if topic == '/clock':
+            stamp = clock_ns(data)
+            if stamp is not None:
+                self._sim_ns = stamp
+        self._bag.write_raw(topic, self._sim_ns if self._sim_ns is not None
+                            else time.time_ns(), data)
         self.messages += 1
         if topic == '/sim/swarm_state':
             step = swarm_state_step(data)

@@ -53,9 +53,14 @@ class RosTrialResult:
 
 def controller_parameters(spec: TrialSpec) -> dict:
     """The controllers' parameter file content: the spec's controller values for every robot
-    (`/**`), each robot's seed given on its own command line."""
+    (`/**`), each robot's seed given on its own command line.
+
+    Lock-stepped, a controller needs no clock: it steps on scans and answers with their stamps.
+    Without use_sim_time it does not process /clock every step, which costs about a third of
+    its CPU time (docs/performance.md); its stale-input check then runs on wall time, which
+    only fires when the simulator really stalls."""
     values = spec.controller_params().as_dict()
-    values['use_sim_time'] = True
+    values['use_sim_time'] = False
     return {'/**': {'ros__parameters': values}}
 
 
@@ -210,7 +215,7 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             executable('experiment_manager', 'recorder'), '--ros-args',
             '-p', f'bag:={bag}', '-p', f'robot_count:={spec.robots}',
             '-p', f'record_sensors:={str(spec.record_sensors).lower()}',
-            '-p', f'spec_file:={spec_file}', '-p', 'use_sim_time:=true'])
+            '-p', f'spec_file:={spec_file}'])
         graph = graph or TrialGraph()
         controller_names = []
         for name, cmd in graph.controller_commands(spec, params_file):
