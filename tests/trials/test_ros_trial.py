@@ -88,12 +88,12 @@ def test_two_trials_at_once_do_not_hear_each_other(tmp_path):
         _assert_bag_equals_headless(tmp_path / f'bag{spec.seed}', spec)
 
 
-def _wait_for_steps(bag_logs, proc, minimum_s: float = 60.0) -> None:
+def _wait_for_steps(bag_logs, proc, settle_s: float = 3.0, minimum_s: float = 60.0) -> None:
     deadline = time.monotonic() + minimum_s
     while time.monotonic() < deadline:
         assert proc.poll() is None, proc.stderr.read()
         if (bag_logs / 'sim.log').exists() and 'stepping' in (bag_logs / 'sim.log').read_text():
-            time.sleep(3.0)
+            time.sleep(settle_s)
             return
         time.sleep(0.2)
     raise AssertionError('the trial never started stepping')
@@ -122,8 +122,8 @@ def test_interrupted_trial_leaves_a_readable_bag_and_no_process(tmp_path, sig):
 def test_a_crashed_controller_is_survived_and_recorded(tmp_path):
     bag = tmp_path / 'bag'
     proc = _experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed', '6',
-                       '--duration', '20', '--bag', str(bag), '--json')
-    _wait_for_steps(tmp_path / 'bag_logs', proc)
+                       '--duration', '60', '--bag', str(bag), '--json')
+    _wait_for_steps(tmp_path / 'bag_logs', proc, settle_s=1.0)
     victim = [p for p in psutil.Process(proc.pid).children(recursive=True)
               if '__ns:=/sbot_2' in ' '.join(p.cmdline())]
     assert len(victim) == 1
@@ -133,7 +133,7 @@ def test_a_crashed_controller_is_survived_and_recorded(tmp_path):
     row = json.loads(out.strip().splitlines()[-1])
     assert row['command_faults'] > 0
     series = read_swarm_states(bag)
-    assert len(series) == 201
+    assert len(series) == 601
     robot = series.names.index('sbot_2')
     assert series.faults[-1, robot], 'the dead robot is not marked as faulty'
     assert not series.faults[-1, [i for i in range(5) if i != robot]].any()
