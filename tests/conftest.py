@@ -39,5 +39,17 @@ def ros_domain(monkeypatch):
 
 
 @pytest.fixture
+def ros_ctx(ros_domain):
+    """A fresh rclpy context in this test's own domain, shut down afterwards."""
+    import rclpy
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        yield ctx
+    finally:
+        ctx.try_shutdown()
+
+
+@pytest.fixture
 def repo() -> Path:
     return REPO

@@ -108,20 +108,6 @@ def _limits(series) -> tuple:
     return (centre[0] - half, centre[0] + half), (centre[1] - half, centre[1] + half)
 
 
-def _legend_handles() -> list:
-    import matplotlib.pyplot as plt
-    from sbot_core import colours as C
-
-    from experiment_manager.picture import RGB
-    handles = [plt.Line2D([], [], marker='o', ls='', markerfacecolor=RGB[c],
-                          markeredgecolor='k', label=label)
-               for c, label in ((C.NEST, 'nest'), (C.PREY, 'prey'), (C.BLUE, 'chain: blue'),
-                                (C.GREEN, 'chain: green'), (C.RED, 'chain: red'),
-                                (C.WHITE, 'explorer / lost'))]
-    handles.append(plt.Line2D([], [], color='k', lw=1.6, label='chain edge'))
-    return handles
-
-
 def main(args: argparse.Namespace) -> int:
     out = Path(args.out)
     kind = out.suffix.lower()
@@ -166,14 +152,14 @@ def animate(series, states, frames: list, out: Path, fps: int = 15, trail: float
     from sbot_core.scoring import score_step, ScoringParams
     from tqdm import tqdm
 
-    from experiment_manager.picture import draw_trial
+    from experiment_manager.picture import draw_trial, legend_handles
 
     params = ScoringParams.from_mapping(series.spec)
     trail_steps = None if trail < 0 else int(round(trail / params.t_control))
     xlim, ylim = _limits(series)
     fig, ax = plt.subplots(figsize=(6.4, 7.0), dpi=100)
     fig.subplots_adjust(left=0.11, right=0.97, bottom=0.13, top=0.83)
-    fig.legend(handles=_legend_handles(), loc='lower center', ncol=4, fontsize=7,
+    fig.legend(handles=legend_handles(), loc='lower center', ncol=4, fontsize=7,
                frameon=False)
     heading = _spec_title(series)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -60,6 +60,17 @@ def draw_trial(ax, positions: np.ndarray, yaws: np.ndarray, colours: np.ndarray,
     ax.set_ylim(lo[1], hi[1])
 
 
+def legend_handles() -> list:
+    """Legend entries for the colours draw_trial uses."""
+    handles = [plt.Line2D([], [], marker='o', ls='', markerfacecolor=RGB[c],
+                          markeredgecolor='k', label=label)
+               for c, label in ((C.NEST, 'nest'), (C.PREY, 'prey'), (C.BLUE, 'chain: blue'),
+                                (C.GREEN, 'chain: green'), (C.RED, 'chain: red'),
+                                (C.WHITE, 'explorer / lost'))]
+    handles.append(plt.Line2D([], [], color='k', lw=1.6, label='chain edge'))
+    return handles
+
+
 def write_picture(out: Path, positions, yaws, colours, nest, prey, score: TrialScore,
                   title: str) -> Path:
     fig, ax = plt.subplots(figsize=(8, 8), dpi=110)
@@ -70,13 +81,7 @@ def write_picture(out: Path, positions, yaws, colours, nest, prey, score: TrialS
                    else 'prey not found')
     ax.set_title(f'{title}\nchains {score.chains}, max distance {score.max_distance:.2f} m'
                  + (f', {outcome}' if outcome else ''), fontsize=10)
-    handles = [plt.Line2D([], [], marker='o', ls='', markerfacecolor=RGB[c],
-                          markeredgecolor='k', label=label)
-               for c, label in ((C.NEST, 'nest'), (C.PREY, 'prey'), (C.BLUE, 'chain: blue'),
-                                (C.GREEN, 'chain: green'), (C.RED, 'chain: red'),
-                                (C.WHITE, 'explorer / lost'))]
-    handles.append(plt.Line2D([], [], color='k', lw=1.6, label='chain edge'))
-    ax.legend(handles=handles, loc='upper left', fontsize=8, framealpha=0.85)
+    ax.legend(handles=legend_handles(), loc='upper left', fontsize=8, framealpha=0.85)
     fig.tight_layout()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -201,3 +201,19 @@ def test_fast_enough():
     n = 2000
     per_scan = min(timeit.repeat(lambda: perceive(cam), number=n, repeat=3)) / n
     assert per_scan < 100e-6   # about 20 us here; generous for loaded CI machines
+
+
+def test_the_perception_queries_equal_their_definitions_over_the_objects():
+    rng = np.random.default_rng(8)
+    for _ in range(300):
+        objects = tuple(PerceivedObject(int(rng.integers(0, 7)), float(rng.choice([0.2, 0.3,
+                                                                                   0.3, 0.45])),
+                                        float(rng.uniform(-3, 3)), int(rng.integers(1, 9)))
+                        for _ in range(rng.integers(0, 8)))
+        p = Perception(objects)
+        assert p.members() == p.of_colour(*C.MEMBER_COLOURS)
+        assert p.colours_seen() == {o.colour for o in objects}
+        for colour in range(8):
+            # the first of the nearest in scan order, as min() over the colour's objects
+            assert p.closest(colour) is closest(p.of_colour(colour))
+            assert p.sees(colour) == any(o.colour == colour for o in objects)

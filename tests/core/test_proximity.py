@@ -165,3 +165,21 @@ def test_activations_from_ranges_reads_the_cones():
     values = activations_from_ranges(ranges, r_sbot=R, model=EXACT)[0]
     assert np.flatnonzero(values).tolist() == [2]
     assert values[2] == pytest.approx(activation(0.01, 0.05))
+
+
+@pytest.mark.parametrize('count, half_aperture, n_bearings', [
+    (16, math.pi / 16, 360), (8, math.pi / 8, 360), (16, math.pi / 16, 720),   # arcs: reduceat
+    (16, math.pi / 8, 360), (12, math.pi / 12, 360), (16, 0.001, 360)])        # others: gather
+def test_both_ways_of_finding_each_cones_nearest_ray_agree_bitwise(count, half_aperture,
+                                                                   n_bearings):
+    from sbot_core.proximity import _cone_bearings
+    model = ProximityModel(count=count, half_aperture=half_aperture, noise_sigma=0.0)
+    table = _cone_bearings(count, half_aperture, n_bearings)
+    rng = np.random.default_rng(4)
+    for trial in range(200):
+        ranges = rng.uniform(0.0, 0.6, (int(rng.integers(1, 12)), n_bearings))
+        ranges[rng.random(ranges.shape) < 0.7] = np.inf
+        ranges[rng.random(ranges.shape) < 0.01] = 0.0
+        gathered = activation(np.take(ranges, table, axis=1).min(axis=2) - R, model.range)
+        got = activations_from_ranges(ranges, r_sbot=R, model=model)
+        assert got.shape == gathered.shape and np.array_equal(got, gathered), trial

@@ -272,3 +272,29 @@ def test_bad_shapes_are_refused():
         score_steps(np.zeros((2, 3, 2)), np.zeros((2, 2)))
     with pytest.raises(ValueError, match='nest'):
         score_steps(np.zeros((2, 3, 2)), np.zeros((2, 3)), nest=np.zeros((3, 2)))
+
+
+def test_many_robots_are_scored_in_short_blocks_with_the_same_result():
+    from sbot_core import scoring
+    rng = np.random.default_rng(12)
+    positions, codes = random_states(rng, 120, 100, spread=2.0)
+    # 100 robots: (T, 101, 101) blocks of at most _BLOCK_PAIRS node pairs, so several blocks
+    assert 120 * 101 * 101 > scoring._BLOCK_PAIRS
+    series = score_steps(positions, codes, (0.0, 0.0), (1.5, 0.0))
+    for k in range(len(positions)):
+        one = score_step(positions[k], codes[k], (0.0, 0.0), (1.5, 0.0))
+        assert (series.chains[k], series.max_distance[k], series.prey_reached[k]) == \
+            (one.chains, one.max_distance, one.prey_reached)
+        assert np.array_equal(series.in_chain[k], one.in_chain)
+
+
+def test_prey_in_reach_is_necessary_for_the_prey_to_be_reached():
+    from sbot_core.scoring import prey_in_reach
+    rng = np.random.default_rng(13)
+    positions, codes = random_states(rng, 3000, 6, spread=1.2)
+    prey = np.array([1.3, 0.0])
+    series = score_steps(positions, codes, (0.0, 0.0), prey)
+    near = np.array([prey_in_reach(positions[k], codes[k], prey) for k in range(3000)])
+    assert series.prey_reached.any() and (near & ~series.prey_reached).any()
+    assert not (series.prey_reached & ~near).any()
+    assert not prey_in_reach(positions[0], codes[0], None)

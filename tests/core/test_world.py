@@ -99,6 +99,34 @@ def test_commands_above_v_max_are_clipped(world):
     assert world.wheel_speeds()[1].tolist() == [-PARAMS.v_max, 0.01]
 
 
+def test_commands_for_all_robots_at_once_equal_one_by_one():
+    commands = [WheelCommand(0.1, -0.2), WheelCommand(0.075, -0.075),
+                WheelCommand(float(np.float32(0.03)), -0.0)]
+    leds = [col.BLUE, col.WHITE, col.RED]
+    with World(PARAMS, robot_count=3, seed=2) as a, World(PARAMS, robot_count=3, seed=2) as b:
+        a.set_all(commands)
+        a.set_leds(leds)
+        for i, (command, led) in enumerate(zip(commands, leds)):
+            b.set_wheel_speeds(i, command)
+            b.set_led(i, led)
+        assert np.array_equal(a.wheel_speeds(), b.wheel_speeds())
+        assert np.array_equal(np.signbit(a.wheel_speeds()), np.signbit(b.wheel_speeds()))
+        assert np.array_equal(a.colours, b.colours)
+        a.step(), b.step()
+        assert np.array_equal(a.poses(), b.poses())
+        for (cam_a, prox_a), (cam_b, prox_b) in zip(a.sense(), b.sense()):
+            assert np.array_equal(cam_a.colours, cam_b.colours)
+        with pytest.raises(ValueError, match='robot 1: wheel speeds must be finite'):
+            a.set_all([WheelCommand(0.0, 0.0), WheelCommand(math.nan, 0.0),
+                       WheelCommand(0.0, 0.0)])
+        with pytest.raises(ValueError, match='robot 2: a robot shows one of'):
+            a.set_leds([col.BLUE, col.BLUE, col.NEST])
+        with pytest.raises(ValueError, match='2 commands for 3 robots'):
+            a.set_all(commands[:2])
+        with pytest.raises(ValueError, match='2 colours for 3 robots'):
+            a.set_leds(leds[:2])
+
+
 def test_bad_commands_are_refused(world):
     with pytest.raises(ValueError):
         world.set_wheel_speeds(0, WheelCommand(math.nan, 0.0))

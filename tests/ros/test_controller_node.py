@@ -173,16 +173,6 @@ class Probe:
         self.node.destroy_node()
 
 
-@pytest.fixture
-def ros_ctx(ros_domain):
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    try:
-        yield ctx
-    finally:
-        ctx.try_shutdown()
-
-
 def start_controller(tmp_path, *params: str, ns: str = NS, name: str = 'controller'):
     args = []
     for p in params:

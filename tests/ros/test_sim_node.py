@@ -102,16 +102,6 @@ class SimProbe:
         self.node.destroy_node()
 
 
-@pytest.fixture
-def ros_ctx(ros_domain):
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    try:
-        yield ctx
-    finally:
-        ctx.try_shutdown()
-
-
 def start_sim(tmp_path, **params):
     args = []
     for name, value in params.items():
