@@ -63,16 +63,35 @@ def move_perpendicular(alpha: float) -> Vec2:
     return (-math.sin(alpha), math.cos(alpha))
 
 
+#: (cos b_j, sin b_j) of the sensor directions seen so far, by the directions' bytes: every
+#: robot has the same 16 sensors, so this holds one entry (bounded in case of odd callers).
+_UNIT_VECTORS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _unit_vectors(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """np.cos and np.sin of float64 angles (read-only), computed once per set of angles."""
+    key = (angles.shape, angles.tobytes())
+    found = _UNIT_VECTORS.get(key)
+    if found is None:
+        if len(_UNIT_VECTORS) >= 64:
+            _UNIT_VECTORS.clear()
+        found = (np.cos(angles), np.sin(angles))
+        for array in found:
+            array.flags.writeable = False
+        _UNIT_VECTORS[key] = found
+    return found
+
+
 def avoid_collisions(angles: np.ndarray, activations: np.ndarray) -> Vec2:
     """Eq. 3.3: F_ac = -sum_j A_j (cos b_j, sin b_j), repulsion from what the IR sensors feel.
 
     angles b_j [rad] relative to the heading, activations A_j in [0, 1].
     """
     a = np.asarray(activations, dtype=np.float64)
-    if not a.any():
+    if not np.count_nonzero(a):
         return ZERO
-    b = np.asarray(angles, dtype=np.float64)
-    return (-float(a @ np.cos(b)), -float(a @ np.sin(b)))
+    cos_b, sin_b = _unit_vectors(np.asarray(angles, dtype=np.float64))
+    return (-float(a @ cos_b), -float(a @ sin_b))
 
 
 def adjust_angle(alpha1: float, alpha2: float) -> Vec2:

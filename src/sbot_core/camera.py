@@ -80,7 +80,8 @@ def cast_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
     static_xyr = np.asarray(static_xyr, dtype=np.float64).reshape(-1, 3)
     if static_colours is None or len(static_colours) != len(static_xyr):
         raise ValueError('static_colours must give one colour per static body')
-    ranges = np.full((n_robots, n_bearings), np.inf)
+    ranges = np.empty((n_robots, n_bearings))
+    ranges.fill(np.inf)
     seen_colours = np.zeros((n_robots, n_bearings), dtype=np.uint8)
     if n_robots == 0:
         return ranges, seen_colours
@@ -88,7 +89,9 @@ def cast_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
     # Bodies as complex numbers x + iy: rotating into a viewer's frame is one multiplication.
     robot_z = poses[:, 0] + 1j * poses[:, 1]
     body_z = np.concatenate((robot_z, static_xyr[:, 0] + 1j * static_xyr[:, 1]))
-    body_r = np.concatenate((np.full(n_robots, float(r_sbot)), static_xyr[:, 2]))
+    body_r = np.empty(body_z.size)
+    body_r[:n_robots] = r_sbot
+    body_r[n_robots:] = static_xyr[:, 2]
     body_colour = np.concatenate((np.asarray(robot_colours, dtype=np.uint8),
                                   np.asarray(static_colours, dtype=np.uint8)))
     n_bodies = body_z.size
@@ -98,7 +101,7 @@ def cast_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
     reach = d_camera + body_r
     near = rel.real * rel.real + rel.imag * rel.imag <= reach * reach
     near.ravel()[::n_bodies + 1][:n_robots] = False   # a robot never sees its own body
-    pair_index = np.flatnonzero(near)
+    pair_index = near.ravel().nonzero()[0]
     if pair_index.size:
         viewer = pair_index // n_bodies
         body = pair_index - viewer * n_bodies
@@ -118,11 +121,12 @@ def _cast(local: np.ndarray, viewer: np.ndarray, radius: np.ndarray, colour: np.
     conj_ray, fold = _bearing_tables(n_bearings)
     inv_increment = n_bearings / (2.0 * math.pi)
     dist_sq = local.real * local.real + local.imag * local.imag
-    q = dist_sq - radius * radius       # > 0: the viewer's centre is outside the body
+    radius_sq = radius * radius
+    q = dist_sq - radius_sq             # > 0: the viewer's centre is outside the body
     inside = q <= 0.0
     # Angular extent of the body: centre bearing in (-pi, pi] +- asin(r / distance) <= pi / 2.
     centre = np.arctan2(local.imag, local.real)
-    half = np.arcsin(np.sqrt(np.minimum(radius * radius / np.maximum(dist_sq, 1e-300), 1.0)))
+    half = np.arcsin(np.sqrt(np.minimum(radius_sq / np.maximum(dist_sq, 1e-300), 1.0)))
     k_lo = np.floor((centre - half) * inv_increment).astype(np.int64)
     count = np.floor((centre + half) * inv_increment).astype(np.int64) - k_lo + 2
     np.minimum(count, n_bearings, out=count)
@@ -132,14 +136,15 @@ def _cast(local: np.ndarray, viewer: np.ndarray, radius: np.ndarray, colour: np.
     total = int(count.sum())
     if total:
         # One candidate per (pair, bearing in the pair's angular extent), bearings consecutive.
-        pair = np.repeat(np.arange(viewer.size), count)
-        k = np.arange(total) + np.repeat(k_lo - (np.cumsum(count) - count), count)
+        pair = np.arange(viewer.size).repeat(count)
+        k = np.arange(total) + (k_lo - (count.cumsum() - count)).repeat(count)
         qp = q.take(pair)
         b = (local.take(pair) * conj_ray.take(k)).real   # centre projected on the ray [m]
         disc = b * b - qp
         # Near root q / (b + sqrt(disc)), free of cancellation; +inf where the ray misses or
         # the hit is beyond d_camera.
-        t = np.full(total, np.inf)
+        t = np.empty(total)
+        t.fill(np.inf)
         np.divide(qp, b + np.sqrt(np.maximum(disc, 0.0)), out=t, where=(disc >= 0.0) & (b > 0.0))
         t[t > d_camera] = np.inf
         flat = (viewer * n_bearings).take(pair) + fold.take(k)
@@ -147,7 +152,7 @@ def _cast(local: np.ndarray, viewer: np.ndarray, radius: np.ndarray, colour: np.
         nearest = t == ranges.take(flat)
         nearest &= t <= d_camera
         seen_colours[flat[nearest]] = colour.take(pair[nearest])
-    if inside.any():
+    if np.count_nonzero(inside):
         # The viewer's centre is inside a body (deep interpenetration): it sees that body at 0.
         for i in np.flatnonzero(inside):
             rows = slice(viewer[i] * n_bearings, (viewer[i] + 1) * n_bearings)
@@ -166,7 +171,7 @@ def add_noise(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
         raise ValueError('add_noise works in place on C-contiguous float64 ranges')
     ranges = ranges.ravel()
     seen_colours = seen_colours.ravel()
-    seen = np.flatnonzero(ranges < np.inf)
+    seen = (ranges < np.inf).nonzero()[0]
     if seen.size == 0:
         return
     if noise.colour_flip_prob > 0.0:

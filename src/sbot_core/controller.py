@@ -11,7 +11,7 @@ the current perception, then the behaviours of the new state (3.4.3), then the m
 7/8/9) are evaluated in the same step.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from sbot_core.motor import motor_control
 from sbot_core.params import ControllerParams
 from sbot_core.perception import Perception, normalise_angle
 from sbot_core.readings import CameraReading, ProximityReading, WheelCommand
-from sbot_core.states import State
+from sbot_core.states import State, is_lost, is_member
 
 #: [m] While joining, an explorer backs away towards d_chain + JOIN_MARGIN and lights up once
 #: it is at d_chain or more (source 3.4.3.2, static strategy). Adjust distance slows down
@@ -65,9 +65,9 @@ def control_step(state: ControllerState, perception: Perception, u: float,
 def transition(state: ControllerState, perception: Perception, u: float,
                params: ControllerParams) -> ControllerState:
     """The state after this step's perception (conditions 1-9)."""
-    if state.state.is_member:
+    if is_member(state.state):
         return _member_transition(state, perception, u, params)
-    if state.state.is_lost:
+    if is_lost(state.state):
         return _lost_transition(state, perception)
     return _explorer_transition(state, perception, u, params)
 
@@ -97,6 +97,10 @@ def _explorer_transition(state: ControllerState, perception: Perception, u: floa
         joining = target.colour
     if target is not None and target.distance >= params.d_chain:
         return _become_member(target.colour, perception)
+    if explorer is state.state and joining == state.joining and state.colour == colours.WHITE \
+            and state.prev_colour is None \
+            and state.explorer_state_before_lost is State.FORWARD_EXPLORER:
+        return state            # what the line below would build (states are frozen)
     return ControllerState(explorer, joining=joining)
 
 
@@ -127,7 +131,11 @@ def _member_transition(state: ControllerState, perception: Perception, u: float,
             return ControllerState(State.BACKWARD_EXPLORER)        # condition 3
         if only_predecessor_seen(state, perception) and u < params.p_chain_to_expl:
             return ControllerState(State.BACKWARD_EXPLORER)        # condition 2
-    return replace(state, state=_member_sub_state(state.colour, perception))  # conditions 7, 8
+    sub_state = _member_sub_state(state.colour, perception)               # conditions 7, 8
+    if sub_state is state.state:
+        return state            # unchanged (states are frozen, so it can be kept)
+    return ControllerState(sub_state, state.colour, state.prev_colour, state.joining,
+                           state.explorer_state_before_lost)
 
 
 def merge_releases(state: ControllerState, perception: Perception,
@@ -158,7 +166,7 @@ def only_predecessor_seen(state: ControllerState, perception: Perception) -> boo
 def motion_vector(state: ControllerState, perception: Perception,
                   params: ControllerParams) -> Vec2:
     """F_res of the active behaviours of the (new) state, robot frame (source 3.4.3)."""
-    if state.state.is_member:
+    if is_member(state.state):
         return _member_vector(state, perception, params)
     if state.state == State.LOST_ROBOTS:
         return ZERO                                       # waits for robots (3.4.3.3)

@@ -13,7 +13,9 @@ from typing import Callable
 import numpy as np
 
 from sbot_core.controller import Controller
-from sbot_core.scoring import ScoreAccumulator, StepScore, TrialScore
+from sbot_core.params import WorldParams
+from sbot_core.scoring import ScoringParams, StepScore, TrialScore, prey_in_reach, score_step, \
+    score_trial
 from sbot_core.seeding import controller_seed
 from sbot_core.trial_spec import TrialSpec
 from sbot_core.world import World
@@ -46,40 +48,63 @@ class HeadlessResult:
 StepCallback = Callable[[int, StepScore], None]
 
 
-def run_headless(spec: TrialSpec, record: bool = False,
-                 on_step: StepCallback | None = None) -> HeadlessResult:
-    """Run `spec` to its end (or to success with spec.stop_on_success)."""
+def run_headless(spec: TrialSpec, record: bool = False, on_step: StepCallback | None = None,
+                 world_params: WorldParams | None = None) -> HeadlessResult:
+    """Run `spec` to its end (or to success with spec.stop_on_success).
+
+    Scoring: the swarm state of every step is kept (positions, colours) and the whole trial is
+    scored once at the end by the batch kernel, which gives exactly the per-step scores of a
+    live ScoreAccumulator. A step is scored on its own only when `on_step` wants its score, or
+    with stop_on_success once a chain-coloured robot is near enough to the prey for it to be
+    reached (scoring.prey_in_reach).
+
+    world_params replaces spec.world_params(), e.g. for more robots than the spec's start area
+    holds (benchmarks); ROS-graph trials cannot do that, so their equality tests leave it None.
+    """
     started = time.perf_counter()
     params = spec.controller_params()
     controllers = [Controller(params, seed=controller_seed(spec.seed, i))
                    for i in range(spec.robots)]
     rec = TrialRecord() if record else None
-    with World(spec.world_params(), robot_count=spec.robots, seed=spec.seed,
+    scoring = ScoringParams()
+    if world_params is None:
+        world_params = spec.world_params()
+    with World(world_params, robot_count=spec.robots, seed=spec.seed,
                prey_distance=spec.prey_distance) as world:
-        accumulator = ScoreAccumulator(seed=spec.seed, strategy=spec.strategy)
         nest = tuple(world.nest)
         prey = None if world.prey is None else tuple(world.prey)
-        for _ in range(spec.steps + 1):
+        steps = spec.steps          # a property that builds ControllerParams: read it once
+        positions = np.empty((steps + 1, spec.robots, 2))
+        colours = np.empty((steps + 1, spec.robots), dtype=np.uint8)
+        for _ in range(steps + 1):
             k = world.step_index
             poses = world.poses()
-            colours_now = np.array(world.colours, dtype=np.uint8)
-            step_score = accumulator.add(k, poses[:, :2], colours_now, nest, prey)
+            positions[k] = poses[:, :2]
+            colours[k] = world.colours
             if rec is not None:
                 rec.steps.append(k)
-                rec.poses.append(poses.copy())
-                rec.colours.append(colours_now)
+                rec.poses.append(poses)
+                rec.colours.append(colours[k].copy())
+            prey_reached = False
             if on_step is not None:
+                step_score = score_step(positions[k], colours[k], nest, prey, scoring)
+                prey_reached = step_score.prey_reached
                 on_step(k, step_score)
-            if k >= spec.steps or (spec.stop_on_success and step_score.prey_reached):
+            elif spec.stop_on_success and prey_in_reach(positions[k], colours[k], prey, scoring):
+                prey_reached = score_step(positions[k], colours[k], nest, prey,
+                                          scoring).prey_reached
+            if k >= steps or (spec.stop_on_success and prey_reached):
                 break
             readings = world.sense()
             outputs = [c.step(camera, proximity)
                        for c, (camera, proximity) in zip(controllers, readings)]
-            for i, out in enumerate(outputs):
-                world.set_led(i, out.colour)
-                world.set_wheel_speeds(i, out.command)
+            world.set_leds([out.colour for out in outputs])
+            world.set_all([out.command for out in outputs])
             if rec is not None:
                 rec.states.append(np.array([int(o.state) for o in outputs], dtype=np.uint8))
             world.step()
-    score = accumulator.result(t_exp=spec.duration)
+    t_steps = k + 1
+    score = score_trial(np.arange(t_steps), positions[:t_steps], colours[:t_steps], nest, prey,
+                        params=scoring, t_exp=spec.duration, seed=spec.seed,
+                        strategy=spec.strategy)
     return HeadlessResult(spec, score, rec, time.perf_counter() - started, nest, prey)

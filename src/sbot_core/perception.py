@@ -38,45 +38,76 @@ def perceive(camera: CameraReading) -> list[PerceivedObject]:
     """Split a scan into perceived objects, in order of their first bearing index.
 
     The scan is assumed valid (CameraReading.validate); runs of NONE are not objects.
+    numpy finds the run boundaries and each run's smallest range; the few runs are then
+    walked in Python floats (the same IEEE operations numpy would do element by element).
     """
     col = np.asarray(camera.colours)
     rng = np.asarray(camera.ranges)
     n = col.size
     if n == 0:
         return []
-    # A run starts wherever the colour differs from the bearing before it (ring order).
+    angle_min, increment = float(camera.angle_min), float(camera.angle_increment)
+    # A run starts wherever the colour differs from the bearing before it; index 0 is always
+    # taken as a start here and merged into the last run below when the ring continues there.
     change = np.empty(n, dtype=bool)
-    change[0] = col[0] != col[-1]
+    change[0] = True
     np.not_equal(col[1:], col[:-1], out=change[1:])
-    starts = np.flatnonzero(change)
-    if starts.size == 0:
-        # One colour all around: one object (or nothing), its bearing that of its nearest point.
-        if col[0] == colours.NONE:
-            return []
-        k = int(np.argmin(rng))
-        k = k - n if k > 0.5 * n else k
-        bearing = camera.angle_min + k * camera.angle_increment
-        return [PerceivedObject(int(col[0]), float(rng[k]), normalise_angle(bearing), n)]
-    lengths = np.empty_like(starts)
-    lengths[:-1] = starts[1:] - starts[:-1]
-    lengths[-1] = starts[0] + n - starts[-1]
-    mins = np.minimum.reduceat(rng, starts)
-    if starts[0] > 0:
-        # The last run wraps around through index 0 up to the first start.
-        mins[-1] = min(mins[-1], rng[:starts[0]].min())
-    run_colours = col[starts]
-    keep = run_colours != colours.NONE
-    centres = starts[keep] + 0.5 * (lengths[keep] - 1)   # [bearing index], may exceed n - 1
-    # Signed ring index in (-n/2, n/2]: bearings just right of index 0 come out as small
-    # negative angles without the rounding of (n - k) * a float32 increment.
-    centres[centres > 0.5 * n] -= n   # centres < 1.5 n, so once is enough
-    bearings = camera.angle_min + centres * camera.angle_increment  # [rad]
-    outside = (bearings > math.pi) | (bearings <= -math.pi)
-    if outside.any():
-        bearings[outside] = [normalise_angle(b) for b in bearings[outside].tolist()]
-    return [PerceivedObject(c, d, b, w) for c, d, b, w in zip(
-        run_colours[keep].tolist(), mins[keep].tolist(), bearings.tolist(),
-        lengths[keep].tolist())]
+    start_index = change.nonzero()[0]
+    run_colours = col[start_index].tolist()
+    mins = np.minimum.reduceat(rng, start_index).tolist()
+    starts = start_index.tolist()
+    if run_colours[0] == run_colours[-1]:       # col[0] == col[-1]
+        if len(starts) == 1:
+            # One colour all around: one object (or nothing), its bearing that of its nearest
+            # point.
+            if run_colours[0] == colours.NONE:
+                return []
+            k = int(np.argmin(rng))
+            k = k - n if k > 0.5 * n else k
+            bearing = camera.angle_min + k * camera.angle_increment
+            return [PerceivedObject(run_colours[0], float(rng[k]), normalise_angle(bearing), n)]
+        # The last run wraps around through index 0 up to the next start: the first segment
+        # is its head.
+        mins[-1] = min(mins[-1], mins[0])
+        del run_colours[0], mins[0], starts[0]
+    first = starts[0]
+    ends = starts[1:]
+    ends.append(first + n)
+    half_n = 0.5 * n
+    objects = []
+    for colour, start, end, distance in zip(run_colours, starts, ends, mins):
+        if colour == colours.NONE:
+            continue
+        length = end - start
+        centre = start + 0.5 * (length - 1)   # [bearing index], may exceed n - 1
+        # Signed ring index in (-n/2, n/2]: bearings just right of index 0 come out as small
+        # negative angles without the rounding of (n - k) * a float32 increment.
+        if centre > half_n:
+            centre -= n                        # centre < 1.5 n, so once is enough
+        bearing = angle_min + centre * increment   # [rad]
+        if bearing > math.pi or bearing <= -math.pi:
+            bearing = normalise_angle(bearing)
+        objects.append(PerceivedObject(colour, distance, bearing, length))
+    return objects
+
+
+#: float64 copies of the proximity sensor directions seen so far, by their float32 bytes: every
+#: robot reports the same 16 directions every step (bounded in case of odd callers).
+_DIRECTIONS: dict[tuple, np.ndarray] = {}
+
+
+def sensor_directions(angles) -> np.ndarray:
+    """np.asarray(angles, dtype=np.float64), read-only, converted once per set of directions."""
+    angles = np.asarray(angles)
+    key = (angles.dtype.str, angles.shape, angles.tobytes())
+    found = _DIRECTIONS.get(key)
+    if found is None:
+        if len(_DIRECTIONS) >= 64:
+            _DIRECTIONS.clear()
+        found = np.array(angles, dtype=np.float64)
+        found.flags.writeable = False
+        _DIRECTIONS[key] = found
+    return found
 
 
 @dataclass(frozen=True)
@@ -90,30 +121,46 @@ class Perception:
     @staticmethod
     def from_readings(camera: CameraReading, proximity: ProximityReading) -> 'Perception':
         """Perceive a (validated) camera scan and keep the proximity readings as float64."""
-        return Perception(tuple(perceive(camera)),
-                          np.asarray(proximity.angles, dtype=np.float64),
+        return Perception(tuple(perceive(camera)), sensor_directions(proximity.angles),
                           np.asarray(proximity.activations, dtype=np.float64))
+
+    def __post_init__(self) -> None:
+        # The controller asks several questions of every perception: the nearest object of
+        # each colour seen (the first in scan order on equal distances, what closest() over
+        # that colour's objects gives) and the members are found once, here.
+        nearest: dict[int, PerceivedObject] = {}
+        members: list[PerceivedObject] = []
+        for o in self.objects:
+            best = nearest.get(o.colour)
+            if best is None or o.distance < best.distance:
+                nearest[o.colour] = o
+            if o.colour in colours.MEMBER_COLOURS:
+                members.append(o)
+        object.__setattr__(self, '_nearest', nearest)
+        object.__setattr__(self, '_members', members)
 
     def of_colour(self, *wanted: int) -> list[PerceivedObject]:
         return [o for o in self.objects if o.colour in wanted]
 
     def members(self) -> list[PerceivedObject]:
-        """Chain-members, the nest included (source 3.4.1, SPEC section 5)."""
-        return self.of_colour(*colours.MEMBER_COLOURS)
+        """Chain-members, the nest included (source 3.4.1, SPEC section 5), in scan order.
+
+        The list is computed once per perception and shared: do not modify it."""
+        return self._members
 
     def robots(self) -> list[PerceivedObject]:
         """Objects that are robots: chain colours and WHITE (not the nest, not the prey)."""
         return self.of_colour(*colours.ROBOT_COLOURS)
 
     def sees(self, colour: int) -> bool:
-        return any(o.colour == colour for o in self.objects)
+        return colour in self._nearest
 
     def closest(self, colour: int) -> PerceivedObject | None:
         """The nearest object of a colour; the first in scan order on equal distances."""
-        return closest(self.of_colour(colour))
+        return self._nearest.get(colour)
 
     def colours_seen(self) -> set[int]:
-        return {o.colour for o in self.objects}
+        return set(self._nearest)
 
 
 def closest(objects: Iterable[PerceivedObject]) -> PerceivedObject | None:

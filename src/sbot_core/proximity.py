@@ -74,14 +74,48 @@ def _cone_bearings(count: int, half_aperture: float, n_bearings: int) -> np.ndar
     return table
 
 
+@lru_cache(maxsize=8)
+def _cone_segments(count: int, half_aperture: float, n_bearings: int) -> np.ndarray | None:
+    """reduceat indices for cones that are contiguous arcs splitting the ring of bearings, as
+    the s-bot's 16 cones of +- pi/16 are: cone 0 wraps through bearing 0, so with the
+    indices [0, start_1, ..., start_(count-1), start_0] segment j (1 <= j < count) is cone j
+    and the first and last segments together are cone 0. None for any other layout."""
+    cones = [set(row.tolist()) for row in _cone_bearings(count, half_aperture, n_bearings)]
+    if sum(len(c) for c in cones) != n_bearings or len(set().union(*cones)) != n_bearings:
+        return None                                  # cones overlap or leave gaps
+    starts = []
+    for cone in cones:
+        first = [k for k in cone if (k - 1) % n_bearings not in cone]
+        if len(first) != 1:
+            return None                              # not one contiguous arc
+        starts.append(first[0])
+    if not (0 in cones[0] and starts[0] != 0 and starts[1:] == sorted(starts[1:])
+            and starts[-1] < starts[0]):
+        return None
+    indices = np.array([0] + starts[1:] + [starts[0]], dtype=np.intp)
+    indices.flags.writeable = False
+    return indices
+
+
 def activations_from_ranges(exact_ranges: np.ndarray, *, r_sbot: float,
                             model: ProximityModel = ProximityModel()) -> np.ndarray:
     """Noise-free activations float64 (N, count) from exact camera ranges (N, n_bearings) [m].
 
     The scan's range limit must reach r_sbot + model.range, or near bodies would be missed.
+    A cone's gap is the smallest range of its bearings minus r_sbot; when the cones are
+    contiguous arcs, np.minimum.reduceat finds those minima (min is exact, so any grouping
+    of the same bearings gives the same number), else a gather of each cone's bearings.
     """
-    table = _cone_bearings(model.count, float(model.half_aperture), exact_ranges.shape[1])
-    gap = np.take(exact_ranges, table, axis=1).min(axis=2) - r_sbot
+    n_bearings = exact_ranges.shape[1]
+    segments = _cone_segments(model.count, float(model.half_aperture), n_bearings)
+    if segments is None:
+        table = _cone_bearings(model.count, float(model.half_aperture), n_bearings)
+        nearest = np.take(exact_ranges, table, axis=1).min(axis=2)
+    else:
+        nearest = np.minimum.reduceat(exact_ranges, segments, axis=1)
+        np.minimum(nearest[:, 0], nearest[:, -1], out=nearest[:, 0])   # cone 0 wraps
+        nearest = nearest[:, :-1]
+    gap = nearest - r_sbot
     return activation(gap, model.range)
 
 

@@ -30,6 +30,28 @@ class CameraReading:
     step: int = 0               # control step index; 0 from a free-running driver
     stamp_ns: int = 0           # acquisition time [ns] (sim time or wall time)
 
+    @classmethod
+    def rows(cls, ranges: np.ndarray, colours: np.ndarray, angle_min: float = 0.0,
+             angle_increment: float = float(CAMERA_ANGLE_INCREMENT), range_max: float = 0.5,
+             step: int = 0, stamp_ns: int = 0) -> list['CameraReading']:
+        """One reading per row of ranges (N, n) and colours (N, n) (views of the rows), the
+        other fields common to all: the readings cls(ranges[i], colours[i], angle_min, ...).
+
+        A frozen dataclass's __init__ assigns every field through object.__setattr__; the
+        simulator builds two readings per robot per step, so it fills each instance's __dict__
+        directly (the fields in declaration order). Only the construction is cheaper: the
+        controller validates these readings like any other.
+        """
+        new = object.__new__
+        readings = []
+        for row_ranges, row_colours in zip(ranges, colours):
+            reading = new(cls)
+            reading.__dict__.update(ranges=row_ranges, colours=row_colours, angle_min=angle_min,
+                                    angle_increment=angle_increment, range_max=range_max,
+                                    step=step, stamp_ns=stamp_ns)
+            readings.append(reading)
+        return readings
+
     def validate(self, expected_increment: float = float(CAMERA_ANGLE_INCREMENT)) -> None:
         """Raise InvalidReading when the scan is malformed (SPEC section 5)."""
         n = len(self.ranges)
@@ -49,12 +71,14 @@ class CameraReading:
         if not math.isfinite(self.angle_min) or not math.isfinite(self.range_max) \
                 or self.range_max <= 0.0:
             raise InvalidReading('camera angle_min or range_max is not a finite number')
-        ranges = np.asarray(self.ranges)
-        if np.isnan(ranges).any():
-            raise InvalidReading('camera ranges contain NaN')
-        if (ranges < 0.0).any():
+        # One reduction per array: a NaN propagates through min (np.minimum), so "smallest
+        # range >= 0" fails exactly when some range is NaN or negative.
+        lowest = np.minimum.reduce(np.asarray(self.ranges), axis=None)
+        if not lowest >= 0.0:
+            if math.isnan(lowest):
+                raise InvalidReading('camera ranges contain NaN')
             raise InvalidReading('camera ranges contain negative distances')
-        if (np.asarray(self.colours) > 6).any():
+        if np.maximum.reduce(np.asarray(self.colours), axis=None) > 6:
             raise InvalidReading('camera colours contain an unknown LedColour code')
 
 
@@ -65,16 +89,50 @@ class ProximityReading:
     step: int = 0
     stamp_ns: int = 0
 
+    @classmethod
+    def rows(cls, angles: np.ndarray, activations: np.ndarray, step: int = 0,
+             stamp_ns: int = 0) -> list['ProximityReading']:
+        """One reading per row of activations (N, m), all with the same angles (m,): the
+        readings cls(angles, activations[i], step, stamp_ns), built as CameraReading.rows does."""
+        new = object.__new__
+        readings = []
+        for row in activations:
+            reading = new(cls)
+            reading.__dict__.update(angles=angles, activations=row, step=step, stamp_ns=stamp_ns)
+            readings.append(reading)
+        return readings
+
     def validate(self) -> None:
         if len(self.angles) != len(self.activations):
             raise InvalidReading(
                 f'proximity has {len(self.angles)} angles but {len(self.activations)} '
                 'activations')
+        if len(self.angles) == 0:
+            return
+        a, b = np.asarray(self.activations), np.asarray(self.angles)
+        if a.dtype == np.float32 and b.dtype == np.float32:
+            # The message's types, a few values: Python floats are quicker than numpy here. A
+            # sum of float32 values cannot overflow a float, so it is finite exactly when every
+            # value is (an infinity or a NaN makes it inf or NaN); min and max then bound them.
+            activations = a.ravel().tolist()
+            if math.isfinite(sum(activations)) and math.isfinite(sum(b.ravel().tolist())) \
+                    and min(activations) >= 0.0 and max(activations) <= 1.0:
+                return
+        # Every activation is in [0, 1] exactly when the extremes are (a NaN propagates through
+        # min and max and fails both comparisons, so does an infinity).
+        elif np.minimum.reduce(a, axis=None) >= 0.0 and np.maximum.reduce(a, axis=None) <= 1.0 \
+                and np.isfinite(b).all():
+            return
+        self._reject()
+
+    def _reject(self) -> None:
+        """Raise the InvalidReading that names what is wrong with values validate() refused."""
         a = np.asarray(self.activations)
         if not np.isfinite(a).all() or not np.isfinite(np.asarray(self.angles)).all():
             raise InvalidReading('proximity contains NaN or infinite values')
         if (a < 0.0).any() or (a > 1.0).any():
             raise InvalidReading('proximity activations outside [0, 1]')
+        raise AssertionError('validate() refused valid proximity values')
 
 
 @dataclass(frozen=True)

@@ -34,8 +34,11 @@ from . import colours
 #: Node index used for the nest in `StepScore.edges`; robots keep their input index 0..N-1.
 NEST_NODE = -1
 
-#: Steps scored per block in the batch kernel; bounds the (T, M, M) work arrays' memory.
+#: Steps scored per block in the batch kernel, at most; bounds the (T, M, M) work arrays' memory.
 _BLOCK_STEPS = 4096
+#: Node pairs (steps x M x M) per block, at most: the (T, M, M, 2) float64 offsets then take
+#: 8 MiB, whatever the robot count (4096 steps of 11 nodes fit; 100 robots get 51 steps).
+_BLOCK_PAIRS = 2 ** 19
 
 # successor lookup over all uint8 codes; 0 (NONE) for colours that are not chain-members.
 _SUCCESSOR_TABLE = np.zeros(256, dtype=np.uint8)
@@ -243,8 +246,10 @@ def score_steps(positions, robot_colours, nest=(0.0, 0.0), prey=None, has_prey=N
     max_distance = np.zeros(t_steps)
     prey_reached = np.zeros(t_steps, dtype=bool)
     in_chain = np.zeros((t_steps, n_robots), dtype=bool)
-    for start in range(0, t_steps, _BLOCK_STEPS):
-        block = slice(start, min(start + _BLOCK_STEPS, t_steps))
+    # Steps are scored independently, so the block length never changes a result.
+    block_steps = max(1, min(_BLOCK_STEPS, _BLOCK_PAIRS // (n_robots + 1) ** 2))
+    for start in range(0, t_steps, block_steps):
+        block = slice(start, min(start + block_steps, t_steps))
         _, chains[block], max_distance[block], prey_reached[block], in_chain[block] = \
             _score_block(positions[block], robot_colours[block], nest[block], prey[block],
                          prey_valid[block], params)
@@ -263,6 +268,21 @@ def score_step(positions, robot_colours, nest=(0.0, 0.0), prey=None,
     edges = [(int(a) - 1, int(b) - 1) for a, b in np.argwhere(adjacency[0])]
     return StepScore(int(chains[0]), float(max_distance[0]), bool(prey_reached[0]), edges,
                      in_chain[0])
+
+
+def prey_in_reach(positions, robot_colours, prey, params: ScoringParams = ScoringParams()) -> bool:
+    """A necessary condition of one step's `prey_reached`: some robot showing a chain colour has
+    the prey's surface within d_camera (the kernel's own expression). When it is False the
+    step's prey_reached is False; when it is True, score_step decides. It lets a live loop skip
+    the chain-graph search on the steps where the prey cannot have been reached."""
+    if prey is None:
+        return False
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    to_prey = positions - np.asarray(prey, dtype=np.float64)[:2]
+    prey_gap = np.sqrt(to_prey[:, 0] * to_prey[:, 0] + to_prey[:, 1] * to_prey[:, 1]) \
+        - params.r_prey
+    member = _MEMBER_TABLE[np.asarray(robot_colours, dtype=np.uint8).reshape(-1)]
+    return bool((member & (prey_gap <= params.d_camera)).any())
 
 
 def trial_score(steps, series: SeriesScore, has_prey: bool,

@@ -147,29 +147,51 @@ class World:
 
     def set_wheel_speeds(self, i: int, command: WheelCommand) -> None:
         """Wheel speeds for robot i from now on; each wheel clipped to [-v_max, v_max]."""
+        self._wheels[self._index(i)] = self._clipped(i, command)
+
+    def set_all(self, commands: Sequence[WheelCommand]) -> None:
+        """Wheel speeds of every robot, in robot order (set_wheel_speeds for each, at once:
+        np.clip is the same min(max(v, -v_max), v_max) per wheel)."""
+        if len(commands) != self.robot_count:
+            raise ValueError(f'{len(commands)} commands for {self.robot_count} robots')
+        wheels = np.array([(c.left, c.right) for c in commands], dtype=np.float64)
+        if not np.isfinite(wheels).all():
+            for i, command in enumerate(commands):
+                self._clipped(i, command)       # raises for the first non-finite command
+        v_max = self.params.v_max
+        np.clip(wheels.reshape(self._wheels.shape), -v_max, v_max, out=self._wheels)
+
+    def _clipped(self, i: int, command: WheelCommand) -> tuple[float, float]:
         left, right = float(command.left), float(command.right)
         if not (math.isfinite(left) and math.isfinite(right)):
             raise ValueError(f'robot {i}: wheel speeds must be finite, not ({left}, {right})')
         v_max = self.params.v_max
-        self._wheels[self._index(i)] = (min(max(left, -v_max), v_max),
-                                        min(max(right, -v_max), v_max))
-
-    def set_all(self, commands: Sequence[WheelCommand]) -> None:
-        """Wheel speeds of every robot, in robot order."""
-        if len(commands) != self.robot_count:
-            raise ValueError(f'{len(commands)} commands for {self.robot_count} robots')
-        for i, command in enumerate(commands):
-            self.set_wheel_speeds(i, command)
+        return min(max(left, -v_max), v_max), min(max(right, -v_max), v_max)
 
     def set_led(self, i: int, colour: int) -> None:
         """LED colour of robot i: BLUE, GREEN, RED or WHITE (what a robot can show)."""
-        if colour not in col.ROBOT_COLOURS:
-            raise ValueError(f'robot {i}: a robot shows one of {col.ROBOT_COLOURS}, '
-                             f'not {colour}')
+        self._check_led(i, colour)
         i = self._index(i)
         if self._colours[i] != colour:
             self._colours[i] = colour
             self._version += 1
+
+    def set_leds(self, colours: Sequence[int]) -> None:
+        """LED colours of every robot, in robot order (set_led for each, at once)."""
+        if len(colours) != self.robot_count:
+            raise ValueError(f'{len(colours)} colours for {self.robot_count} robots')
+        for i, colour in enumerate(colours):
+            self._check_led(i, colour)
+        new = np.array(colours, dtype=np.uint8)
+        if new.tobytes() != self._colours.tobytes():
+            self._colours[:] = new
+            self._version += 1
+
+    @staticmethod
+    def _check_led(i: int, colour: int) -> None:
+        if colour not in col.ROBOT_COLOURS:
+            raise ValueError(f'robot {i}: a robot shows one of {col.ROBOT_COLOURS}, '
+                             f'not {colour}')
 
     def set_pose(self, i: int, x: float, y: float, yaw: float) -> None:
         """Move robot i (tests, set-ups by hand); overlaps are resolved by the next step."""
@@ -209,7 +231,8 @@ class World:
                            physicsClientId=client)
         p.stepSimulation(physicsClientId=client)
         get_pose = p.getBasePositionAndOrientation
-        for i, body in enumerate(self._robot_ids):
+        rows = []
+        for body in self._robot_ids:
             (x, y, bz), (qx, qy, qz, qw) = get_pose(body, physicsClientId=client)
             yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
             if bz != z or qx != 0.0 or qy != 0.0:
@@ -217,7 +240,9 @@ class World:
                 p.resetBasePositionAndOrientation(
                     body, (x, y, z), (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)),
                     physicsClientId=client)
-            poses[i] = (x, y, yaw)
+            rows.append((x, y, yaw))
+        if rows:
+            poses[:] = rows
         self._step_index += 1
         self._version += 1
 
@@ -242,13 +267,10 @@ class World:
         ranges = ranges.astype(np.float32)
         step, stamp = self._step_index, self.stamp_ns
         angles = proximity.sensor_angles(params.proximity.count)
-        readings = [
-            (CameraReading(ranges=ranges[i], colours=seen[i], angle_min=0.0,
-                           angle_increment=self._angle_increment, range_max=params.d_camera,
-                           step=step, stamp_ns=stamp),
-             ProximityReading(angles=angles, activations=activations[i], step=step,
-                              stamp_ns=stamp))
-            for i in range(self.robot_count)]
+        readings = list(zip(
+            CameraReading.rows(ranges, seen, angle_min=0.0, angle_increment=self._angle_increment,
+                               range_max=params.d_camera, step=step, stamp_ns=stamp),
+            ProximityReading.rows(angles, activations, step=step, stamp_ns=stamp)))
         self._sensed = (self._version, readings)
         return readings
 
