@@ -92,7 +92,8 @@ def main(args: argparse.Namespace) -> int:
 def _headless(spec: TrialSpec, args, progress) -> int:
     from sbot_core.headless import run_headless
     result = run_headless(spec, record=bool(args.picture),
-                          on_step=lambda k, s: progress(k, spec.steps, s))
+                          on_step=(lambda k, s: progress(k, spec.steps, s))
+                          if args.progress else None)
     progress.close()
     extra = {'mode': 'headless', 'wall_time': round(result.wall_time, 3)}
     if args.picture:
