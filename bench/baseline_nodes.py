@@ -69,12 +69,17 @@ def run_sim(robots: int, steps: int) -> None:
         state.publish(msg)
         if step == steps:
             break
-        for i in range(robots):
-            proxs[i].publish(Proximity(step=step))
-            scans[i].publish(CameraScan(step=step))
-        while rclpy.ok() and not (all(s == step for s in got['wheels'])
-                                  and all(s == step for s in got['led'])):
-            executor.spin_once(timeout_sec=1.0)
+        pending = range(robots)
+        sent = 0.0
+        while rclpy.ok() and pending:
+            if time.monotonic() - sent > 0.5:   # as sbot_sim: re-send to robots still silent
+                for i in pending:
+                    proxs[i].publish(Proximity(step=step))
+                    scans[i].publish(CameraScan(step=step))
+                sent = time.monotonic()
+            executor.spin_once(timeout_sec=0.1)
+            pending = [i for i in range(robots)
+                       if got['wheels'][i] != step or got['led'][i] != step]
         clock.publish(Clock(clock=_stamp(step + 1)))
     while rclpy.ok():
         executor.spin_once(timeout_sec=0.1)
@@ -114,7 +119,6 @@ def main() -> int:
         pass
     finally:
         rclpy.try_shutdown()
-    time.sleep(0)
     return 0
 
 

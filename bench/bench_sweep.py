@@ -25,6 +25,30 @@ from sbot_core.trial_spec import TrialSpec  # noqa: E402
 TARGET = 1.8
 
 
+def _busy(n: int = 20_000_000) -> int:
+    x = 0
+    for i in range(n):
+        x += i
+    return x
+
+
+def machine_parallelism() -> float:
+    """Throughput of 2 busy processes over 1: what this machine's 2 cores give right now.
+
+    A shared VM whose host takes CPU from it (steal time) gives less than 2; the sweep cannot
+    scale beyond this, so it is printed beside the sweep's own speed-up."""
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(2) as pool:
+        list(pool.map(_busy, [1000, 1000]))           # start both workers first
+        started = time.perf_counter()
+        pool.submit(_busy).result()
+        one = time.perf_counter() - started
+        started = time.perf_counter()
+        list(pool.map(_busy, [20_000_000] * 2))
+        two = time.perf_counter() - started
+    return 2 * one / two
+
+
 def run(specs: list, workers: int) -> tuple[float, dict]:
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
@@ -48,6 +72,8 @@ def main() -> int:
     args = parser.parse_args()
     specs = [TrialSpec(strategy='moving', robots=10, prey_distance=1.8, seed=seed,
                        duration=args.duration).to_dict() for seed in range(args.trials)]
+    capacity = machine_parallelism()
+    print(f'machine: 2 busy processes give {capacity:.2f}x the throughput of 1', flush=True)
     figures = {}
     for workers in (1, 2):
         wall, rows = run(specs, workers)
@@ -60,7 +86,8 @@ def main() -> int:
     keys = ('success', 'completion_time', 'chains', 'max_distance')
     same = all(all(figures[1][1][t][k] == figures[2][1][t][k] for k in keys)
                for t in figures[1][1])
-    print(f'speed-up 2 workers / 1 worker: {speedup:.2f}x; same results: {same}')
+    print(f'speed-up 2 workers / 1 worker: {speedup:.2f}x (the machine\'s own: '
+          f'{capacity:.2f}x); same results: {same}')
     passed = speedup >= TARGET and same
     print(f'   {"PASS" if passed else "FAIL"}  2 workers >= {TARGET}x the trials per hour of 1')
     return 0 if passed else 1
