@@ -14,6 +14,7 @@ the headless run of the same seed, so a fast wrong answer cannot pass.
 """
 
 import argparse
+import math
 from pathlib import Path
 import sys
 import tempfile
@@ -32,6 +33,12 @@ BASELINE = REPO / 'bench' / 'baseline_nodes.py'
 RATE_TARGET = 10.0         # [x real time], 10 robots
 RATIO_TARGET = 0.4         # real / bare
 MEMORY_TARGET = 2 * 1024   # [MiB], 10 robots, all processes together
+
+
+def start_radius(robots: int, r_min: float = 0.179) -> float:
+    """r_init [m] with the start density of 10 robots within 0.5 m (as bench_headless.py):
+    50 robots do not fit into 0.5 m."""
+    return 0.5 if robots <= 10 else math.sqrt(robots * (0.5 ** 2 - r_min ** 2) / 10 + r_min ** 2)
 
 
 class BareGraph(TrialGraph):
@@ -89,7 +96,8 @@ def main() -> int:
         for robots in args.robots:
             spec = TrialSpec(strategy='moving', robots=robots, prey_distance=2.7,
                              seed=args.seed, duration=args.steps * 0.1,
-                             p_expl_to_chain=0.01, p_chain_to_expl=0.01)
+                             p_expl_to_chain=0.01, p_chain_to_expl=0.01,
+                             r_init=start_radius(robots))
             real, result = measure(spec, None, Path(tmp), 'real')
             bare, _ = measure(spec, BareGraph(), Path(tmp), 'bare')
             for name, meter in (('real', real), ('bare', bare)):

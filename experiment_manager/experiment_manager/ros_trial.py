@@ -128,7 +128,8 @@ class TrialGraph:
             '-p', f'real_time_factor:={float(spec.real_time_factor)}',
             '-p', f'camera_range_noise:={float(spec.camera_range_noise)}',
             '-p', f'camera_colour_noise:={float(spec.camera_colour_noise)}',
-            '-p', f'proximity_noise:={float(spec.proximity_noise)}']
+            '-p', f'proximity_noise:={float(spec.proximity_noise)}',
+            '-p', f'r_init:={float(spec.r_init)}']
 
     def controller_commands(self, spec: TrialSpec, params_file: Path) -> list:
         """(process name, command) pairs: one process per robot, or one for all."""

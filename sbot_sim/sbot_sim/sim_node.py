@@ -67,6 +67,8 @@ class SimNode(Node):
                         'sure its recorder hears step 0)'))
         d('max_steps', 0, _int(0, 2**62, 'stop stepping after this many steps; 0: never'))
         d('markers_every', 5, _int(0, 1000000, 'publish /sim/markers every N steps; 0: never'))
+        d('r_init', WorldParams().r_init, _double(0.18, 20.0,
+          'robots start within this radius of the nest centre [m] (source Table 4.1)'))
         d('physics_substeps', WorldParams().physics_substeps, _int(1, 100,
           'pybullet steps per control step'))
         d('camera_range_noise', CameraNoise().range_sigma_rel, _double(0.0, 1.0,
@@ -83,6 +85,7 @@ class SimNode(Node):
         self._markers_every = int(g('markers_every').value)
         self._rtf = float(g('real_time_factor').value)
         self._params = WorldParams(
+            r_init=float(g('r_init').value),
             physics_substeps=int(g('physics_substeps').value),
             camera_noise=CameraNoise(range_sigma_rel=float(g('camera_range_noise').value),
                                      colour_flip_prob=float(g('camera_colour_noise').value)),

@@ -30,6 +30,7 @@ class TrialSpec:
     camera_range_noise: float = CameraNoise().range_sigma_rel   # [1]
     camera_colour_noise: float = CameraNoise().colour_flip_prob  # [1]
     proximity_noise: float = ProximityModel().noise_sigma       # [1]
+    r_init: float = WorldParams().r_init  # [m] robots start within this radius (Table 4.1)
     lockstep: bool = True             # ROS graph only: lock-stepped simulator
     stop_on_success: bool = False     # end the trial at the step the prey is found
     single_process: bool = False      # ROS graph only: all controllers in one process
@@ -56,10 +57,15 @@ class TrialSpec:
                 or not math.isfinite(self.prey_distance) or self.prey_distance < 0.0:
             raise SpecError(f'prey_distance must be >= 0 m (0: no prey), '
                             f'not {self.prey_distance!r}')
-        if 0.0 < self.prey_distance < WorldParams().r_init + 0.25:
+        world = WorldParams()
+        if not isinstance(self.r_init, (int, float)) or not math.isfinite(self.r_init) \
+                or not world.r_nest + world.r_sbot < self.r_init <= 20.0:
+            raise SpecError(f'r_init must be in ({world.r_nest + world.r_sbot}, 20] m, '
+                            f'not {self.r_init!r}')
+        if 0.0 < self.prey_distance < self.r_init + 0.25:
             raise SpecError(f'prey_distance {self.prey_distance} m lies inside the start area '
-                            f'(r_init {WorldParams().r_init} m); use 0 for no prey or >= '
-                            f'{WorldParams().r_init + 0.25} m')
+                            f'(r_init {self.r_init} m); use 0 for no prey or >= '
+                            f'{self.r_init + 0.25} m')
         if not isinstance(self.duration, (int, float)) or not math.isfinite(self.duration) \
                 or self.duration <= 0.0:
             raise SpecError(f'duration must be > 0 s, not {self.duration!r}')
@@ -95,6 +101,7 @@ class TrialSpec:
 
     def world_params(self) -> WorldParams:
         return WorldParams(
+            r_init=float(self.r_init),
             camera_noise=CameraNoise(range_sigma_rel=self.camera_range_noise,
                                      colour_flip_prob=self.camera_colour_noise),
             proximity=ProximityModel(noise_sigma=self.proximity_noise))
