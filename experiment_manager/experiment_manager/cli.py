@@ -34,6 +34,8 @@ def _add_trial(sub) -> None:
     p.add_argument('--p-chain-to-expl', type=float, help='P_chain->expl per step, in [0, 1]')
     p.add_argument('--seed', type=int, help="the trial's one seed")
     p.add_argument('--duration', type=float, help='simulated seconds (default 1000)')
+    p.add_argument('--r-init', type=float,
+                   help='robots start within this radius of the nest [m] (default 0.5)')
     p.add_argument('--camera-range-noise', type=float)
     p.add_argument('--camera-colour-noise', type=float)
     p.add_argument('--proximity-noise', type=float)

@@ -17,6 +17,7 @@ OPTION_FIELDS = {
     'camera_colour_noise': 'camera_colour_noise', 'proximity_noise': 'proximity_noise',
     'stop_on_success': 'stop_on_success', 'single_process': 'single_process',
     'record_sensors': 'record_sensors', 'real_time_factor': 'real_time_factor',
+    'r_init': 'r_init',
 }
 
 
