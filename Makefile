@@ -11,7 +11,7 @@ setup:
 
 run: setup
 	@$(ENV) experiment trial --config experiment_manager/config/make_run.yaml \
-	  --bag bags/make_run --progress --picture
+	  --bag bags/make_run --overwrite --progress --picture
 
 test: setup
 	@$(ENV) python -m pytest tests; rc=$$?; \
