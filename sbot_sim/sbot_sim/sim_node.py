@@ -54,7 +54,7 @@ class SimNode(Node):
             description='nest centre to prey centre [m]; <= 0 means no prey'))
         d('lockstep', True, ParameterDescriptor(
             description='wait for every robot\'s command of a step before stepping'))
-        d('command_timeout', 5.0, _double(0.01, 3600.0,
+        d('command_timeout', 10.0, _double(0.01, 3600.0,
           'lock-step: wall time to wait for a robot\'s command before its wheels stop [s]'))
         d('retry_interval', 0.5, _double(0.01, 3600.0,
           'lock-step: re-send a silent robot\'s sensors after this wall time [s]'))
