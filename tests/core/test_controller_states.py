@@ -24,6 +24,8 @@ from sbot_core.perception import Perception
 from sbot_core.readings import CameraReading, ProximityReading, WheelCommand
 from sbot_core.states import State, is_explorer, is_lost, is_member
 
+from helpers.readings import painted_scan
+
 DEG = math.pi / 180.0
 PROX_ANGLES = np.arange(16) * (2 * math.pi / 16)
 F, BW = State.FORWARD_EXPLORER, State.BACKWARD_EXPLORER
@@ -39,13 +41,7 @@ def params(**changes) -> ControllerParams:
 
 
 def camera(*runs: tuple[int, int, int, float]) -> CameraReading:
-    ranges = np.full(360, np.inf, dtype=np.float32)
-    cols = np.zeros(360, dtype=np.uint8)
-    for start, width, colour, distance in runs:
-        idx = np.arange(start, start + width) % 360
-        ranges[idx] = distance
-        cols[idx] = colour
-    return CameraReading(ranges, cols)
+    return painted_scan(*runs)
 
 
 def at(bearing_deg: int, colour: int, distance: float, width: int = 5):

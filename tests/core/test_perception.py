@@ -10,19 +10,12 @@ from sbot_core import colours as C
 from sbot_core.perception import Perception, PerceivedObject, closest, normalise_angle, perceive
 from sbot_core.readings import CAMERA_ANGLE_INCREMENT, CameraReading, ProximityReading
 
+from helpers.readings import painted_scan
+
 DEG = math.pi / 180.0
 
 
-def scan(*runs: tuple[int, int, int, float], angle_min: float = 0.0) -> CameraReading:
-    """A 360-bearing scan; each run (first bearing index, width, colour, range [m]) is painted
-    over what is there, wrapping past index 359."""
-    ranges = np.full(360, np.inf, dtype=np.float32)
-    cols = np.zeros(360, dtype=np.uint8)
-    for start, width, colour, distance in runs:
-        idx = np.arange(start, start + width) % 360
-        ranges[idx] = distance
-        cols[idx] = colour
-    return CameraReading(ranges, cols, angle_min=angle_min)
+scan = painted_scan
 
 
 def test_empty_scan_has_no_objects():
