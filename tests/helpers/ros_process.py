@@ -36,6 +36,17 @@ def stop(proc: subprocess.Popen, timeout: float = 10.0) -> int:
     return proc.returncode
 
 
+def stop_cleanly(proc: subprocess.Popen, log: Path, probe=None) -> None:
+    """Stop the node under test first (nothing is left running if closing the probe fails),
+    then close the test's probe; the node must have exited 0 and logged no traceback."""
+    code = stop(proc)
+    if probe is not None:
+        probe.close()
+    text = log.read_text()
+    assert code == 0, text
+    assert 'Traceback' not in text, text
+
+
 def wait_for(predicate, timeout: float, spin=None, interval: float = 0.02) -> bool:
     """Spin (a callable taking a timeout) until predicate() holds or the timeout passes."""
     deadline = time.monotonic() + timeout

@@ -25,7 +25,7 @@ from sbot_core.readings import CameraReading, ProximityReading  # noqa: E402
 from swarm_interfaces.msg import (CameraScan, ControllerStatus, LedColour,  # noqa: E402
                                   Proximity, WheelSpeeds)
 
-from helpers.ros_process import executable, start, stop, wait_for  # noqa: E402
+from helpers.ros_process import executable, start, stop, stop_cleanly, wait_for  # noqa: E402,E501
 
 pytestmark = pytest.mark.ros
 
@@ -238,10 +238,7 @@ def test_answers_like_the_core_controller(ros_ctx, tmp_path):
         assert C.BLUE in trace and trace[0] == C.WHITE, trace   # the scenario did aggregate
         check_running(proc, log)
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
-    assert 'Traceback' not in log.read_text()
+        stop_cleanly(proc, log, probe)
 
 
 def test_malformed_input_stops_wheels_and_node_keeps_answering(ros_ctx, tmp_path):
@@ -277,11 +274,8 @@ def test_malformed_input_stops_wheels_and_node_keeps_answering(ros_ctx, tmp_path
         assert_same_as_core(answer, core.step(*good.readings()), 6)
         assert answer[0].left != 0.0 or answer[0].right != 0.0
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
+        stop_cleanly(proc, log, probe)
     text = log.read_text()
-    assert 'Traceback' not in text
     assert 'wheels stopped' in text          # the faults are logged
 
 
@@ -311,9 +305,7 @@ def test_stale_input_stops_the_wheels(ros_ctx, tmp_path):
         wheels, _, status = probe.ask(Reading(5, nest_at(-90.0, 0.15)))
         assert wheels.left != 0.0 and status.input_ok
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
+        stop_cleanly(proc, log, probe)
     assert 'stale input' in log.read_text()
 
 
@@ -341,9 +333,7 @@ def test_repeated_scan_is_answered_again_without_stepping(ros_ctx, tmp_path):
         assert_same_as_core(probe.ask(r11), check.step(*r11.readings()), 11)
         assert out10.colour == C.WHITE
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
+        stop_cleanly(proc, log, probe)
 
 
 def test_parameters_refused_or_applied_at_run_time(ros_ctx, tmp_path):
@@ -409,9 +399,7 @@ def test_parameters_refused_or_applied_at_run_time(ros_ctx, tmp_path):
         assert colours[:2] == [C.BLUE, C.WHITE], colours
         check_running(proc, log)
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
+        stop_cleanly(proc, log, probe)
 
 
 def test_out_of_range_start_parameter_fails_clearly(ros_domain, tmp_path):

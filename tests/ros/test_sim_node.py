@@ -22,7 +22,7 @@ from swarm_interfaces.msg import (CameraScan, LedColour, Proximity, SwarmState, 
 from swarm_interfaces.srv import ResetWorld  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
-from helpers.ros_process import executable, start, stop, wait_for  # noqa: E402
+from helpers.ros_process import executable, start, stop_cleanly, wait_for  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -219,10 +219,7 @@ def test_lockstep_publishes_steps_on_commands_clips_and_refuses(ros_ctx, tmp_pat
         assert sorted((ns, len(v)) for ns, v in by_ns.items()) == [
             ('headings', 3), ('nest', 1), ('sbots', 3)]
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
-    assert 'Traceback' not in log.read_text()
+        stop_cleanly(proc, log, probe)
 
 
 def test_reset_world_service(ros_ctx, tmp_path):
@@ -289,10 +286,7 @@ def test_reset_world_service(ros_ctx, tmp_path):
             steps = [s.step for s in after]
             assert all(b == a + 1 for a, b in zip(steps, steps[1:])), (bad, steps)
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
-    assert 'Traceback' not in log.read_text()
+        stop_cleanly(proc, log, probe)
 
 
 def test_free_running_steps_on_its_own_with_the_latest_command(ros_ctx, tmp_path):
@@ -326,7 +320,4 @@ def test_free_running_steps_on_its_own_with_the_latest_command(ros_ctx, tmp_path
         assert end.robots[0].colour == LedColour.GREEN
         assert not any(r.fault for r in end.robots)
     finally:
-        code = stop(proc)          # first: nothing left running if closing fails
-        probe.close()
-        assert code == 0, log.read_text()
-    assert 'Traceback' not in log.read_text()
+        stop_cleanly(proc, log, probe)
