@@ -125,6 +125,7 @@ class TrialGraph:
             '-p', f'prey_distance:={float(spec.prey_distance)}',
             '-p', f'lockstep:={str(spec.lockstep).lower()}',
             '-p', f'max_steps:={spec.steps}', '-p', 'start_paused:=true',
+            '-p', 'state_subscribers:=2',   # the recorder and the manager
             '-p', f'real_time_factor:={float(spec.real_time_factor)}',
             '-p', f'camera_range_noise:={float(spec.camera_range_noise)}',
             '-p', f'camera_colour_noise:={float(spec.camera_colour_noise)}',

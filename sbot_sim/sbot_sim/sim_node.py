@@ -65,6 +65,9 @@ class SimNode(Node):
         d('start_paused', False, ParameterDescriptor(
             description='do not step until /sim/start is called (lets a trial manager make '
                         'sure its recorder hears step 0)'))
+        d('state_subscribers', 0, _int(
+            0, 1000, 'before step 0, wait (up to startup_timeout) until this many subscriptions '
+            'are matched to /sim/swarm_state (a trial\'s recorder and manager)'))
         d('max_steps', 0, _int(0, 2**62, 'stop stepping after this many steps; 0: never'))
         d('markers_every', 5, _int(0, 1000000, 'publish /sim/markers every N steps; 0: never'))
         d('r_init', WorldParams().r_init, _double(0.18, 20.0,
@@ -244,9 +247,16 @@ class SimNode(Node):
             self.get_logger().info('paused: waiting for /sim/start')
             while rclpy.ok() and not self._started:
                 executor.spin_once(timeout_sec=0.05)
+        timeout = float(self.get_parameter('startup_timeout').value)
+        wanted = int(self.get_parameter('state_subscribers').value)
+        deadline = time.monotonic() + timeout
+        # Matched as this publisher sees them, not merely present in the graph: step 0 must
+        # reach the recorder.
+        while rclpy.ok() and self._state_pub.get_subscription_count() < wanted \
+                and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
         if self._lockstep:
-            self.wait_for_controllers(
-                executor, float(self.get_parameter('startup_timeout').value))
+            self.wait_for_controllers(executor, timeout)
         self._publish_clock()
         self.get_logger().info('stepping')
         next_tick = time.monotonic()
