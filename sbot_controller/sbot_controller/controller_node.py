@@ -25,7 +25,7 @@ from swarm_interfaces.msg import CameraScan, ControllerStatus, LedColour, Proxim
 #: Commands go to the driver reliably: a lost WheelSpeeds would stall a lock-stepped simulator.
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 #: How long a scan waits for the Proximity of its own step before the latest one is used [s].
-PAIRING_TIMEOUT = 0.2
+PAIRING_TIMEOUT = 2.0
 
 
 class ControllerNode(Node):
