@@ -105,6 +105,9 @@ class ControllerNode(Node):
             scan, _ = self._pending
             self._pending = None
             self._step(scan)
+        if self._answered is None:
+            return   # no scan yet: the wheels have not moved, and a stop of step 0 sent now
+            #          could overwrite a lock-stepped simulator's first real answer
         age = (self.get_clock().now() - self._last_scan_time).nanoseconds * 1e-9
         if age > self._sensor_timeout and not self._stale_reported:
             self._stale_reported = True
