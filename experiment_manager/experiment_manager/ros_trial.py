@@ -22,6 +22,9 @@ from sbot_core.seeding import controller_seed
 from sbot_core.trial_spec import TrialSpec
 import yaml
 
+# s without a new step from a recorder still behind the manager before the bag is closed anyway
+RECORDER_IDLE_TIMEOUT = 30.0
+
 
 class TrialFailed(RuntimeError):
     """The trial could not run to its end (a process died, nothing arrived...)."""
@@ -276,13 +279,16 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
                 raise TrialFailed(f'the trial stalled at step {seen["step"]} '
                                   f'(logs: {log_dir})')
     finally:
-        # Stop the sim first (no new messages); let the recorder write up to the last step this
-        # manager saw, then stop the recorder (it closes the bag) and the controllers.
+        # The recorder must write every step this manager saw before it closes the bag. After
+        # the last step the sim is idle (max_steps), and its writer must stay alive until the
+        # recorder has the samples: a lagging recorder would lose what a stopped writer had not
+        # delivered. Otherwise (stop on success, an interrupted trial) the sim stops first so
+        # that nothing new comes.
+        if not (seen['step'] >= spec.steps and 'sim' not in procs.dead()):
+            procs.stop(['sim'])
+        if node is not None:
+            _wait_for_recorder(executor, seen, procs)
         procs.stop(['sim'])
-        deadline = time.monotonic() + 10.0
-        while node is not None and seen['recorded'] < seen['step'] \
-                and time.monotonic() < deadline and 'recorder' not in procs.dead():
-            executor.spin_once(timeout_sec=0.05)
         procs.stop(['recorder'], timeout=30.0)
         procs.close()
         if bag.is_dir() and not (bag / 'metadata.yaml').exists():
@@ -300,6 +306,24 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
     score = accumulator.result(t_exp=spec.duration)
     return RosTrialResult(spec, score, bag, time.perf_counter() - started, seen['step'] + 1,
                           seen['faults'], log_dir)
+
+
+def _wait_for_recorder(executor, seen: dict, procs: _Processes,
+                       idle_timeout: float = RECORDER_IDLE_TIMEOUT) -> None:
+    """Spin until the recorder reports the manager's last step, it dies, or it stops advancing.
+
+    No overall deadline: a recorder far behind under load still gets to write everything, as
+    long as it keeps reporting progress.
+    """
+    last, last_change = seen['recorded'], time.monotonic()
+    while seen['recorded'] < seen['step'] and 'recorder' not in procs.dead():
+        executor.spin_once(timeout_sec=0.05)
+        if seen['recorded'] != last:
+            last, last_change = seen['recorded'], time.monotonic()
+        elif time.monotonic() - last_change > idle_timeout:
+            print(f'experiment: the recorder stopped at step {seen["recorded"]} of '
+                  f'{seen["step"]} for {idle_timeout:.0f} s; closing the bag', file=sys.stderr)
+            return
 
 
 def _unconnected(node, recorded: dict) -> list:

@@ -30,6 +30,8 @@ from swarm_interfaces.srv import ResetWorld
 from visualization_msgs.msg import MarkerArray
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+#: A deep history, so a recorder or manager that falls behind for a while loses no step.
+STATE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 MAX_ROBOTS = 500
 
 
@@ -95,7 +97,7 @@ class SimNode(Node):
             proximity=ProximityModel(noise_sigma=float(g('proximity_noise').value)))
 
         self._clock_pub = self.create_publisher(Clock, '/clock', 10)
-        self._state_pub = self.create_publisher(SwarmState, '/sim/swarm_state', RELIABLE)
+        self._state_pub = self.create_publisher(SwarmState, '/sim/swarm_state', STATE_QOS)
         self._marker_pub = self.create_publisher(MarkerArray, '/sim/markers', 10)
         self._fault_pub = self.create_publisher(String, '/sim/faults', RELIABLE)
         self.create_service(ResetWorld, '/sim/reset_world', self._on_reset)

@@ -40,20 +40,16 @@ def _run_trial(spec: TrialSpec, bag, *extra) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
-def _assert_bag_equals_headless(bag, spec: TrialSpec, tail_may_miss: bool = False) -> None:
+def _assert_bag_equals_headless(bag, spec: TrialSpec) -> None:
     series = read_swarm_states(bag)
     headless = run_headless(spec, record=True)
     steps, poses, colours = headless.record.arrays()
-    if tail_may_miss:   # two trials at once on 2 cores: the last step can miss the bag
-        assert len(series) >= len(steps) - 2
-        steps, poses, colours = steps[:len(series)], poses[:len(series)], colours[:len(series)]
     assert list(series.steps) == list(steps), 'the bag misses or repeats steps'
     # Bit-identical: the same float32 readings reach the same controller code.
     np.testing.assert_array_equal(series.positions, poses[:, :, :2])
     np.testing.assert_array_equal(series.yaws, poses[:, :, 2])
     np.testing.assert_array_equal(series.colours, colours)
-    if not tail_may_miss:
-        assert score_bag(bag) == headless.score
+    assert score_bag(bag) == headless.score
 
 
 def test_ros_graph_trial_equals_headless_step_for_step(tmp_path):
@@ -89,7 +85,8 @@ def test_two_trials_at_once_do_not_hear_each_other(tmp_path):
         series = read_swarm_states(tmp_path / f'bag{spec.seed}')
         assert series.robot_count == 5
         # Cross-talk would add robots, steps or commands of the other trial: equality fails.
-        _assert_bag_equals_headless(tmp_path / f'bag{spec.seed}', spec, tail_may_miss=True)
+        # Under load one recorder lags its trial: the bag must still hold every step.
+        _assert_bag_equals_headless(tmp_path / f'bag{spec.seed}', spec)
 
 
 def _wait_for_steps(bag_logs, proc, settle_s: float = 3.0, minimum_s: float = 60.0) -> None:
@@ -146,3 +143,35 @@ def test_a_crashed_controller_is_survived_and_recorded(tmp_path):
     assert np.allclose(series.positions[first_fault + 1:, robot],
                        series.positions[first_fault + 1, robot], atol=1e-3)
     assert 'sbot_2' in err or 'controller_2' in err
+
+
+def test_a_lagging_recorder_still_gets_every_step_into_the_bag(tmp_path):
+    """The manager waits for a recorder far behind the trial's end (here: frozen for 12 s,
+    longer than any fixed grace period) instead of closing the bag under it."""
+    spec = SPEC.with_(seed=23, robots=3, duration=3.0)
+    bag = tmp_path / 'bag'
+    proc = _experiment('trial', '--robots', '3', '--prey-distance', '1.8', '--seed', '23',
+                       '--duration', '3', '--p-expl-to-chain', '0.05', '--bag', str(bag),
+                       '--json')
+    deadline = time.monotonic() + 120
+    recorder = []
+    while not recorder and time.monotonic() < deadline:
+        assert proc.poll() is None, proc.stderr.read()
+        recorder = [p for p in psutil.Process(proc.pid).children(recursive=True)
+                    if f'bag:={bag}' in ' '.join(p.cmdline())]
+        time.sleep(0.05)
+    assert recorder, 'no recorder process'
+    logs = tmp_path / 'bag_logs'
+    while time.monotonic() < deadline and not (
+            (logs / 'sim.log').exists() and 'stepping' in (logs / 'sim.log').read_text()):
+        assert proc.poll() is None, proc.stderr.read()
+        time.sleep(0.02)
+    recorder[0].suspend()
+    try:
+        time.sleep(12.0)
+    finally:
+        recorder[0].resume()
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert json.loads(out.strip().splitlines()[-1])['steps_seen'] == spec.steps + 1
+    _assert_bag_equals_headless(bag, spec)
