@@ -16,7 +16,8 @@ import sys
 import time
 
 import numpy as np
-from sbot_core.ros_domain import lease_domain, local_ros_env
+from sbot_core.ros_domain import (lease_domain, local_ros_env, LOCALHOST_PEER_RANGE,
+                                   write_peers_profile)
 from sbot_core.scoring import ScoreAccumulator, TrialScore
 from sbot_core.seeding import controller_seed
 from sbot_core.trial_spec import TrialSpec
@@ -177,7 +178,14 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
 
     started = time.perf_counter()
     lease = lease_domain()
-    env = local_ros_env(lease.domain_id)
+    # More processes than rmw_fastrtps' loopback peer range would not all find each other.
+    participants = (1 if spec.single_process else spec.robots) + 3   # + sim, recorder, manager
+    if participants > LOCALHOST_PEER_RANGE and os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE'):
+        print(f'experiment: {participants} ROS processes with your own '
+              f'FASTRTPS_DEFAULT_PROFILES_FILE: unless it lists their discovery peers, some '
+              f'will not find each other on loopback', file=sys.stderr)
+    env = local_ros_env(lease.domain_id, peers_profile=write_peers_profile(
+        log_dir / 'fastdds_peers.xml', lease.domain_id, participants))
     procs = _Processes(env, log_dir)
     context = rclpy.Context()
     node = None
