@@ -89,10 +89,15 @@ def main() -> int:
     parser.add_argument('--robots', type=int, nargs='*', default=[10, 20, 50])
     parser.add_argument('--steps', type=int, default=600, help='control steps per trial')
     parser.add_argument('--seed', type=int, default=3)
+    parser.add_argument('--workdir', type=Path,
+                        help='keep the bags and logs here (default: a temporary directory)')
     args = parser.parse_args()
     ok = True
     print(f'{"robots":>6} {"graph":>6} {"x real time":>12} {"steps/s":>8} {"peak RSS MiB":>13}')
     with tempfile.TemporaryDirectory(prefix='bench_ros_') as tmp:
+        if args.workdir is not None:
+            args.workdir.mkdir(parents=True, exist_ok=True)
+            tmp = tempfile.mkdtemp(prefix='bench_ros_', dir=args.workdir)
         for robots in args.robots:
             spec = TrialSpec(strategy='moving', robots=robots, prey_distance=2.7,
                              seed=args.seed, duration=args.steps * 0.1,

@@ -140,10 +140,10 @@ class SimNode(Node):
               'scan': self.create_publisher(CameraScan, f'{ns}/camera_scan', RELIABLE),
               'prox': self.create_publisher(Proximity, f'{ns}/proximity', RELIABLE),
               'wheels_step': -1, 'led_step': -1}
-        self.create_subscription(WheelSpeeds, f'{ns}/wheel_speeds',
-                                 lambda m, i=i: self._on_wheels(i, m), RELIABLE)
-        self.create_subscription(LedColour, f'{ns}/led',
-                                 lambda m, i=i: self._on_led(i, m), RELIABLE)
+        io['wheels'] = self.create_subscription(WheelSpeeds, f'{ns}/wheel_speeds',
+                                                lambda m, i=i: self._on_wheels(i, m), RELIABLE)
+        io['led'] = self.create_subscription(LedColour, f'{ns}/led',
+                                             lambda m, i=i: self._on_led(i, m), RELIABLE)
         return io
 
     def _on_wheels(self, i: int, msg: WheelSpeeds) -> None:
@@ -233,10 +233,16 @@ class SimNode(Node):
     # -- the loops --------------------------------------------------------------------------
 
     def wait_for_controllers(self, executor, timeout: float) -> None:
+        """Wait until every robot's four links are matched, in both directions: a command
+        published before the sim's subscription has matched its publisher is lost, and with
+        many processes endpoint discovery can take seconds after a node appears in the graph."""
         deadline = time.monotonic() + timeout
         while True:
             missing = [io['name'] for io in self._robot_io[:self._count]
-                       if io['scan'].get_subscription_count() == 0]
+                       if io['scan'].get_subscription_count() == 0
+                       or io['prox'].get_subscription_count() == 0
+                       or io['wheels'].get_publisher_count() == 0
+                       or io['led'].get_publisher_count() == 0]
             if not missing:
                 return
             if time.monotonic() >= deadline:

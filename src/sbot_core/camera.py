@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from sbot_core import _kernels
 from sbot_core import colours as col
 from sbot_core.params import CameraNoise
 
@@ -71,7 +72,53 @@ def scan_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
 def cast_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
              static_xyr: np.ndarray | None = None, static_colours: np.ndarray | None = None,
              d_camera: float, n_bearings: int = 360) -> tuple[np.ndarray, np.ndarray]:
-    """Exact (noise-free) scans: ranges float64 (N, n_bearings) [m], colours uint8."""
+    """Exact (noise-free) scans: ranges float64 (N, n_bearings) [m], colours uint8.
+
+    The compiled kernel (_kernels.c) computes what `cast_all_reference` computes, in plain
+    IEEE double arithmetic (no fused multiply-add, libm's trigonometry), so its scans do not
+    depend on which SIMD paths this machine's numpy takes; it is about 10x quicker.
+    """
+    poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
+    n_robots = poses.shape[0]
+    if static_xyr is None or len(static_xyr) == 0:
+        static_xyr = np.zeros((0, 3))
+        static_colours = np.zeros(0, dtype=np.uint8)
+    static_xyr = np.ascontiguousarray(static_xyr, dtype=np.float64).reshape(-1, 3)
+    if static_colours is None or len(static_colours) != len(static_xyr):
+        raise ValueError('static_colours must give one colour per static body')
+    robot_colours = np.ascontiguousarray(robot_colours, dtype=np.uint8)
+    if robot_colours.shape != (n_robots,):
+        raise ValueError('robot_colours must give one colour per robot')
+    ranges = np.empty((n_robots, n_bearings))
+    seen_colours = np.empty((n_robots, n_bearings), dtype=np.uint8)
+    ray_cos, ray_sin = _ray_directions(n_bearings)
+    _kernels.cast_all(poses, robot_colours, static_xyr,
+                      np.ascontiguousarray(static_colours, dtype=np.uint8), float(r_sbot),
+                      float(d_camera), ray_cos, ray_sin, ranges, seen_colours)
+    return ranges, seen_colours
+
+
+@lru_cache(maxsize=8)
+def _ray_directions(n_bearings: int) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of each bearing's angle k 2 pi / n (the real and negated imaginary parts of
+    _bearing_tables' exp(-i theta_k)), read-only."""
+    conj_ray, _ = _bearing_tables(n_bearings)
+    ray_cos = np.ascontiguousarray(conj_ray[:n_bearings].real)
+    ray_sin = np.ascontiguousarray(-conj_ray[:n_bearings].imag)
+    ray_cos.flags.writeable = False
+    ray_sin.flags.writeable = False
+    return ray_cos, ray_sin
+
+
+def cast_all_reference(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
+                       static_xyr: np.ndarray | None = None,
+                       static_colours: np.ndarray | None = None, d_camera: float,
+                       n_bearings: int = 360) -> tuple[np.ndarray, np.ndarray]:
+    """`cast_all` in numpy: the definition the kernel follows (used by the tests).
+
+    Its last bits may differ from the kernel's where this machine's numpy fuses a complex
+    multiplication's products (AVX-512), never by more than rounding.
+    """
     poses = np.asarray(poses, dtype=np.float64)
     n_robots = poses.shape[0]
     if static_xyr is None or len(static_xyr) == 0:
@@ -162,7 +209,36 @@ def _cast(local: np.ndarray, viewer: np.ndarray, radius: np.ndarray, colour: np.
 
 def add_noise(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
               rng: np.random.Generator | None, d_camera: float) -> None:
-    """Apply the module's noise model in place to float64 ranges and their colours."""
+    """Apply the module's noise model in place to float64 ranges and their colours.
+
+    The draws are numpy's (the same calls, in the same order, as `add_noise_reference`); the
+    kernel applies them with the same operations, so the result is bit-identical.
+    """
+    if noise.range_sigma_rel <= 0.0 and noise.colour_flip_prob <= 0.0:
+        return
+    if rng is None:
+        raise ValueError('camera noise needs a random generator')
+    if ranges.dtype != np.float64 or not ranges.flags.c_contiguous:
+        raise ValueError('add_noise works in place on C-contiguous float64 ranges')
+    if seen_colours.dtype != np.uint8 or not seen_colours.flags.c_contiguous \
+            or seen_colours.size != ranges.size:
+        raise ValueError('add_noise needs C-contiguous uint8 colours, one per range')
+    seen = _kernels.count_seen(ranges)
+    if seen == 0:
+        return
+    u = rng.random(seen) if noise.colour_flip_prob > 0.0 else _NO_DRAWS
+    z = rng.standard_normal(seen) if noise.range_sigma_rel > 0.0 else _NO_DRAWS
+    _kernels.apply_noise(ranges, seen_colours, u, z, float(noise.colour_flip_prob),
+                         float(noise.range_sigma_rel), float(d_camera), col.BLUE, col.WHITE,
+                         col.NONE)
+
+
+_NO_DRAWS = np.zeros(0)
+
+
+def add_noise_reference(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
+                        rng: np.random.Generator | None, d_camera: float) -> None:
+    """`add_noise` in numpy: the definition the kernel follows (used by the tests)."""
     if noise.range_sigma_rel <= 0.0 and noise.colour_flip_prob <= 0.0:
         return
     if rng is None:

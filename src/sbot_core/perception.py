@@ -13,7 +13,7 @@ from typing import Iterable, NamedTuple
 
 import numpy as np
 
-from sbot_core import colours
+from sbot_core import _kernels, colours
 from sbot_core.readings import CameraReading, ProximityReading
 
 _TWO_PI = 2.0 * math.pi
@@ -37,7 +37,48 @@ def normalise_angle(angle: float) -> float:
 def perceive(camera: CameraReading) -> list[PerceivedObject]:
     """Split a scan into perceived objects, in order of their first bearing index.
 
-    The scan is assumed valid (CameraReading.validate); runs of NONE are not objects.
+    The scan is assumed valid (CameraReading.validate); runs of NONE are not objects. The
+    compiled `_kernels.runs` finds the runs and their smallest ranges for the message's own
+    element types (uint8 colours, float32 or float64 ranges); `perceive_reference` is its
+    definition in numpy and handles every other input. The few runs are then walked in Python
+    floats.
+    """
+    col, rng = camera.colours, camera.ranges
+    if type(col) is not np.ndarray or col.dtype != np.uint8 or type(rng) is not np.ndarray \
+            or rng.dtype not in _KERNEL_RANGES or not col.flags.c_contiguous \
+            or not rng.flags.c_contiguous or col.ndim != 1:
+        return perceive_reference(camera)
+    runs = _kernels.runs(col, rng, colours.NONE)
+    if runs is None:     # one colour all around: the reference's special case
+        return perceive_reference(camera)
+    return _objects(runs, col.size, float(camera.angle_min), float(camera.angle_increment))
+
+
+_KERNEL_RANGES = (np.dtype(np.float32), np.dtype(np.float64))
+
+
+def _objects(runs: list, n: int, angle_min: float, increment: float) -> list[PerceivedObject]:
+    """PerceivedObjects of (colour, start, end, distance) runs (end may exceed n: the run
+    wrapping through index 0), none of them NONE."""
+    half_n = 0.5 * n
+    objects = []
+    for colour, start, end, distance in runs:
+        length = end - start
+        centre = start + 0.5 * (length - 1)   # [bearing index], may exceed n - 1
+        # Signed ring index in (-n/2, n/2]: bearings just right of index 0 come out as small
+        # negative angles without the rounding of (n - k) * a float32 increment.
+        if centre > half_n:
+            centre -= n                        # centre < 1.5 n, so once is enough
+        bearing = angle_min + centre * increment   # [rad]
+        if bearing > math.pi or bearing <= -math.pi:
+            bearing = normalise_angle(bearing)
+        objects.append(PerceivedObject(colour, distance, bearing, length))
+    return objects
+
+
+def perceive_reference(camera: CameraReading) -> list[PerceivedObject]:
+    """`perceive` in numpy, for any array types: the definition `_kernels.runs` follows.
+
     numpy finds the run boundaries and each run's smallest range; the few runs are then
     walked in Python floats (the same IEEE operations numpy would do element by element).
     """
@@ -73,22 +114,10 @@ def perceive(camera: CameraReading) -> list[PerceivedObject]:
     first = starts[0]
     ends = starts[1:]
     ends.append(first + n)
-    half_n = 0.5 * n
-    objects = []
-    for colour, start, end, distance in zip(run_colours, starts, ends, mins):
-        if colour == colours.NONE:
-            continue
-        length = end - start
-        centre = start + 0.5 * (length - 1)   # [bearing index], may exceed n - 1
-        # Signed ring index in (-n/2, n/2]: bearings just right of index 0 come out as small
-        # negative angles without the rounding of (n - k) * a float32 increment.
-        if centre > half_n:
-            centre -= n                        # centre < 1.5 n, so once is enough
-        bearing = angle_min + centre * increment   # [rad]
-        if bearing > math.pi or bearing <= -math.pi:
-            bearing = normalise_angle(bearing)
-        objects.append(PerceivedObject(colour, distance, bearing, length))
-    return objects
+    runs = [(colour, start, end, distance)
+            for colour, start, end, distance in zip(run_colours, starts, ends, mins)
+            if colour != colours.NONE]
+    return _objects(runs, n, angle_min, increment)
 
 
 #: float64 copies of the proximity sensor directions seen so far, by their float32 bytes: every

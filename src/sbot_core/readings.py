@@ -11,6 +11,10 @@ import math
 
 import numpy as np
 
+from sbot_core import _kernels
+
+_KERNEL_RANGES = (np.dtype(np.float32), np.dtype(np.float64))
+
 #: The s-bot camera's bearing resolution: 360 bearings, one per degree (source 3.3.2).
 CAMERA_BEARINGS = 360
 CAMERA_ANGLE_INCREMENT = np.float32(2.0 * math.pi / CAMERA_BEARINGS)  # [rad]
@@ -72,13 +76,21 @@ class CameraReading:
                 or self.range_max <= 0.0:
             raise InvalidReading('camera angle_min or range_max is not a finite number')
         # One reduction per array: a NaN propagates through min (np.minimum), so "smallest
-        # range >= 0" fails exactly when some range is NaN or negative.
-        lowest = np.minimum.reduce(np.asarray(self.ranges), axis=None)
+        # range >= 0" fails exactly when some range is NaN or negative. The message's own
+        # types go through one compiled pass (_kernels.scan_bounds, the same two reductions).
+        ranges, cols = self.ranges, self.colours
+        if type(ranges) is np.ndarray and type(cols) is np.ndarray and cols.dtype == np.uint8 \
+                and ranges.dtype in _KERNEL_RANGES and ranges.flags.c_contiguous \
+                and cols.flags.c_contiguous:
+            lowest, highest = _kernels.scan_bounds(ranges, cols)
+        else:
+            lowest = np.minimum.reduce(np.asarray(ranges), axis=None)
+            highest = np.maximum.reduce(np.asarray(cols), axis=None)
         if not lowest >= 0.0:
             if math.isnan(lowest):
                 raise InvalidReading('camera ranges contain NaN')
             raise InvalidReading('camera ranges contain negative distances')
-        if np.maximum.reduce(np.asarray(self.colours), axis=None) > 6:
+        if highest > 6:
             raise InvalidReading('camera colours contain an unknown LedColour code')
 
 

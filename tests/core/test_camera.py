@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from sbot_core import colours as col
-from sbot_core.camera import add_noise, bearing_angles, cast_all, scan_all
+from sbot_core.camera import (add_noise, add_noise_reference, bearing_angles, cast_all,
+                               cast_all_reference, scan_all)
 from sbot_core.params import PREY_CHAIN_LENGTHS, PREY_DISTANCES, CameraNoise, WorldParams
 
 R = 0.059          # [m] r_sbot
@@ -347,3 +348,51 @@ def test_spec_chain_length_needed_to_see_the_prey(prey_distance, members):
         # Only the last member can ever see the prey; the first one sees the nest.
         assert not (colours[:-1] == col.PREY).any()
         assert (colours[0] == col.NEST).any()
+
+
+def test_the_compiled_scan_equals_the_numpy_reference_up_to_rounding():
+    """The kernel is plain IEEE double arithmetic; numpy here may fuse a complex product's
+    multiplications (AVX-512), so the last bits can differ, amplified near a grazing ray."""
+    rng = np.random.default_rng(21)
+    for trial in range(1500):
+        n = int(rng.integers(1, 40))
+        spread = rng.choice([0.1, 0.5, 2.0])     # 0.1: crowded, bodies inside each other
+        poses = np.column_stack([rng.uniform(-spread, spread, (n, 2)),
+                                 rng.uniform(-math.pi, math.pi, n)])
+        colours = rng.integers(1, 5, n).astype(np.uint8)
+        statics = np.array([[0.0, 0.0, 0.12], [*rng.uniform(-1, 1, 2), 0.06]])
+        static_colours = np.array([col.NEST, col.PREY], dtype=np.uint8)
+        got = cast_all(poses, colours, r_sbot=R, static_xyr=statics,
+                       static_colours=static_colours, d_camera=D_CAM)
+        want = cast_all_reference(poses, colours, r_sbot=R, static_xyr=statics,
+                                  static_colours=static_colours, d_camera=D_CAM)
+        np.testing.assert_array_equal(np.isinf(got[0]), np.isinf(want[0]))
+        np.testing.assert_allclose(got[0], want[0], rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(got[1], want[1])
+
+
+def test_the_compiled_scan_refuses_inconsistent_inputs():
+    with pytest.raises(ValueError, match='one colour per robot'):
+        cast_all(np.zeros((2, 3)), np.zeros(3, np.uint8), r_sbot=R, d_camera=D_CAM)
+    with pytest.raises(ValueError, match='one colour per static body'):
+        cast_all(np.zeros((1, 3)), np.zeros(1, np.uint8), r_sbot=R, static_xyr=NEST,
+                 static_colours=np.zeros(2, np.uint8), d_camera=D_CAM)
+    ranges, colours = cast_all(np.zeros((0, 3)), np.zeros(0, np.uint8), r_sbot=R,
+                               static_xyr=NEST, static_colours=NEST_COLOUR, d_camera=D_CAM)
+    assert ranges.shape == (0, 360) and colours.shape == (0, 360)
+
+
+@pytest.mark.parametrize('noise', [CameraNoise(0.02, 0.002), CameraNoise(0.3, 0.5),
+                                   CameraNoise(0.0, 0.2), CameraNoise(0.1, 0.0)])
+def test_the_compiled_noise_is_the_numpy_reference_bit_for_bit(noise):
+    rng = np.random.default_rng(4)
+    for trial in range(200):
+        n = int(rng.integers(1, 20))
+        poses = np.column_stack([rng.uniform(-0.4, 0.4, (n, 2)), rng.uniform(-3, 3, n)])
+        ranges, colours = cast_all(poses, rng.integers(1, 5, n).astype(np.uint8), r_sbot=R,
+                                   static_xyr=NEST, static_colours=NEST_COLOUR, d_camera=D_CAM)
+        got, want = (ranges.copy(), colours.copy()), (ranges.copy(), colours.copy())
+        add_noise(*got, noise, np.random.default_rng(trial), D_CAM)
+        add_noise_reference(*want, noise, np.random.default_rng(trial), D_CAM)
+        np.testing.assert_array_equal(got[0], want[0])
+        np.testing.assert_array_equal(got[1], want[1])

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from sbot_core import colours as C
-from sbot_core.perception import Perception, PerceivedObject, closest, normalise_angle, perceive
+from sbot_core.perception import (closest, normalise_angle, perceive, perceive_reference,
+                                  Perception, PerceivedObject)
 from sbot_core.readings import CAMERA_ANGLE_INCREMENT, CameraReading, ProximityReading
 
 from helpers.readings import painted_scan
@@ -210,3 +211,28 @@ def test_the_perception_queries_equal_their_definitions_over_the_objects():
             # the first of the nearest in scan order, as min() over the colour's objects
             assert p.closest(colour) is closest(p.of_colour(colour))
             assert p.sees(colour) == any(o.colour == colour for o in objects)
+
+
+@pytest.mark.parametrize('dtype', [np.float32, np.float64])
+def test_the_compiled_runs_give_exactly_the_numpy_reference(dtype):
+    rng = np.random.default_rng(11)
+    for trial in range(2000):
+        widths = rng.integers(1, rng.choice([3, 20, 200]), 60)
+        cols = np.resize(np.repeat(rng.integers(0, 7, 60), widths), 360).astype(np.uint8)
+        cols = np.roll(cols, rng.integers(360))
+        if trial % 50 == 0:
+            cols[:] = rng.integers(0, 7)        # one colour all around (or nothing)
+        ranges = rng.uniform(0.0, 0.5, 360).astype(dtype)
+        ranges[cols == C.NONE] = np.inf
+        cam = CameraReading(ranges, cols, angle_min=float(rng.choice([0.0, -3.2, 2.5])))
+        assert perceive(cam) == perceive_reference(cam), trial
+
+
+def test_other_array_types_take_the_reference_path():
+    cols = np.array([0, 1, 1, 0, 5, 5, 5, 0] * 45)
+    ranges = np.linspace(0.1, 0.4, 360)
+    as_message = CameraReading(ranges.astype(np.float32), cols.astype(np.uint8))
+    for other in (CameraReading(list(ranges.astype(np.float32)), list(cols)),
+                  CameraReading(ranges.astype(np.float32), cols.astype(np.int64)),
+                  CameraReading(ranges.astype(np.float32)[::-1][::-1], cols.astype(np.uint8))):
+        assert perceive(other) == perceive(as_message)

@@ -60,6 +60,8 @@ def test_camera_checks_refuse_exactly_what_the_plain_checks_refuse():
             ranges[rng.integers(360)] = rng.choice(BAD_RANGES)
         if trial % 4 == 0:
             colours[rng.integers(360)] = rng.integers(0, 9)
+        if trial % 5 == 0:
+            colours = colours.astype(np.int16)     # not the message's type: numpy's checks
         cam = CameraReading(ranges, colours)
         assert message(cam) == plain_camera_check(cam), trial
 
