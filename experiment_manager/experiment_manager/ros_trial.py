@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 from sbot_core.ros_domain import (lease_domain, local_ros_env, LOCALHOST_PEER_RANGE,
-                                   write_peers_profile)
+                                  write_peers_profile)
 from sbot_core.scoring import ScoreAccumulator, TrialScore
 from sbot_core.seeding import controller_seed
 from sbot_core.trial_spec import TrialSpec

@@ -7,7 +7,7 @@ import pytest
 
 from sbot_core import colours as col
 from sbot_core.camera import (add_noise, add_noise_reference, bearing_angles, cast_all,
-                               cast_all_reference, scan_all)
+                              cast_all_reference, scan_all)
 from sbot_core.params import PREY_CHAIN_LENGTHS, PREY_DISTANCES, CameraNoise, WorldParams
 
 R = 0.059          # [m] r_sbot
