@@ -20,6 +20,7 @@ from sbot_core.ros_domain import (lease_domain, local_ros_env, LOCALHOST_PEER_RA
                                   write_peers_profile)
 from sbot_core.scoring import ScoreAccumulator, TrialScore
 from sbot_core.seeding import controller_seed
+from sbot_core.shm_cleanup import remove_zombie_segments
 from sbot_core.trial_spec import TrialSpec
 import yaml
 
@@ -177,6 +178,8 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
     spec_file.write_text(yaml.safe_dump(spec.to_dict(), sort_keys=False))
 
     started = time.perf_counter()
+    # Segments of killed Fast DDS processes can hang the new ones (see shm_cleanup).
+    remove_zombie_segments()
     lease = lease_domain()
     # More processes than rmw_fastrtps' loopback peer range would not all find each other.
     participants = (1 if spec.single_process else spec.robots) + 3   # + sim, recorder, manager

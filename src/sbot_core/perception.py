@@ -46,7 +46,7 @@ def perceive(camera: CameraReading) -> list[PerceivedObject]:
     col, rng = camera.colours, camera.ranges
     if type(col) is not np.ndarray or col.dtype != np.uint8 or type(rng) is not np.ndarray \
             or rng.dtype not in _KERNEL_RANGES or not col.flags.c_contiguous \
-            or not rng.flags.c_contiguous or col.ndim != 1:
+            or not rng.flags.c_contiguous or col.ndim != 1 or rng.ndim != 1:
         return perceive_reference(camera)
     runs = _kernels.runs(col, rng, colours.NONE)
     if runs is None:     # one colour all around: the reference's special case
