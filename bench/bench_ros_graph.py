@@ -25,7 +25,7 @@ import psutil
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'src'))
 
-from experiment_manager.ros_trial import run_ros_trial, TrialGraph  # noqa: E402
+from experiment_manager.ros_trial import run_ros_trial, TrialFailed, TrialGraph  # noqa: E402
 from sbot_core.headless import run_headless  # noqa: E402
 from sbot_core.trial_spec import TrialSpec  # noqa: E402
 
@@ -77,6 +77,11 @@ class Meter:
         return (last - first) * t_control / wall if wall > 0 else float('nan')
 
 
+def row(robots: int, name: str, meter: Meter) -> None:
+    print(f'{robots:>6} {name:>6} {meter.rate():>12.2f} {meter.rate() * 10:>8.1f} '
+          f'{meter.peak_rss / 2**20:>13.0f}', flush=True)
+
+
 def measure(spec: TrialSpec, graph: TrialGraph | None, workdir: Path, label: str):
     meter = Meter()
     result = run_ros_trial(spec, workdir / f'{label}_{spec.robots}', progress=meter,
@@ -103,16 +108,26 @@ def main() -> int:
                              seed=args.seed, duration=args.steps * 0.1,
                              p_expl_to_chain=0.01, p_chain_to_expl=0.01,
                              r_init=start_radius(robots))
-            real, result = measure(spec, None, Path(tmp), 'real')
-            bare, _ = measure(spec, BareGraph(), Path(tmp), 'bare')
-            for name, meter in (('real', real), ('bare', bare)):
-                print(f'{robots:>6} {name:>6} {meter.rate():>12.1f} {meter.rate() * 10:>8.1f} '
-                      f'{meter.peak_rss / 2**20:>13.0f}')
-            ratio = real.rate() / bare.rate()
-            expected = run_headless(spec).score
-            same = result.score == expected
-            print(f'{robots:>6} ratio real/bare {ratio:.2f}; score equals headless: {same}')
+            try:
+                real, result = measure(spec, None, Path(tmp), 'real')
+            except TrialFailed as exc:
+                print(f'{robots:>6}   real  failed: {exc}')
+                ok = False
+                continue
+            row(robots, 'real', real)
+            same = result.score == run_headless(spec).score
+            faults = f', {result.faults} robot-steps without a command' if result.faults else ''
+            print(f'{robots:>6} score equals headless: {same}{faults}')
             ok &= same
+            try:
+                bare, _ = measure(spec, BareGraph(), Path(tmp), 'bare')
+            except TrialFailed as exc:
+                print(f'{robots:>6}   bare  failed: {exc}')
+                ok = False
+                continue
+            row(robots, 'bare', bare)
+            ratio = real.rate() / bare.rate()
+            print(f'{robots:>6} ratio real/bare {ratio:.2f}')
             if robots == 10:
                 checks = [(f'10 robots >= {RATE_TARGET:.0f}x real time', real.rate() >=
                            RATE_TARGET),
