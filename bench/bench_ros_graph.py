@@ -27,6 +27,7 @@ sys.path.insert(0, str(REPO / 'src'))
 
 from experiment_manager.ros_trial import run_ros_trial, TrialFailed, TrialGraph  # noqa: E402
 from sbot_core.headless import run_headless  # noqa: E402
+from sbot_core.shm_cleanup import remove_zombie_segments  # noqa: E402
 from sbot_core.trial_spec import TrialSpec  # noqa: E402
 
 BASELINE = REPO / 'bench' / 'baseline_nodes.py'
@@ -77,6 +78,14 @@ class Meter:
         return (last - first) * t_control / wall if wall > 0 else float('nan')
 
 
+def settle(wait_s: float = 10.0) -> None:
+    """Let the last graph's processes release their shared-memory ports before the next graph
+    starts: with 50 processes a new one taking a port still held by a dying one could hang in
+    Fast DDS 2.14 (docs/performance.md)."""
+    time.sleep(wait_s)
+    remove_zombie_segments()
+
+
 def row(robots: int, name: str, meter: Meter) -> None:
     print(f'{robots:>6} {name:>6} {meter.rate():>12.2f} {meter.rate() * 10:>8.1f} '
           f'{meter.peak_rss / 2**20:>13.0f}', flush=True)
@@ -103,7 +112,8 @@ def main() -> int:
         if args.workdir is not None:
             args.workdir.mkdir(parents=True, exist_ok=True)
             tmp = tempfile.mkdtemp(prefix='bench_ros_', dir=args.workdir)
-        for robots in args.robots:
+        for k, robots in enumerate(args.robots):
+            settle(10.0 if k else 0.0)
             spec = TrialSpec(strategy='moving', robots=robots, prey_distance=2.7,
                              seed=args.seed, duration=args.steps * 0.1,
                              p_expl_to_chain=0.01, p_chain_to_expl=0.01,
@@ -119,6 +129,7 @@ def main() -> int:
             faults = f', {result.faults} robot-steps without a command' if result.faults else ''
             print(f'{robots:>6} score equals headless: {same}{faults}')
             ok &= same
+            settle()
             try:
                 bare, _ = measure(spec, BareGraph(), Path(tmp), 'bare')
             except TrialFailed as exc:
