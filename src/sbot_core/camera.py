@@ -78,8 +78,22 @@ def cast_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
     IEEE double arithmetic (no fused multiply-add, libm's trigonometry), so its scans do not
     depend on which SIMD paths this machine's numpy takes; it is about 10x quicker.
     """
-    poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
+    poses, robot_colours, static_xyr, static_colours = _bodies(
+        poses, robot_colours, static_xyr, static_colours)
     n_robots = poses.shape[0]
+    ranges = np.empty((n_robots, n_bearings))
+    seen_colours = np.empty((n_robots, n_bearings), dtype=np.uint8)
+    ray_cos, ray_sin = _ray_directions(n_bearings)
+    _kernels.cast_all(poses, robot_colours, static_xyr, static_colours, float(r_sbot),
+                      float(d_camera), ray_cos, ray_sin, ranges, seen_colours)
+    return ranges, seen_colours
+
+
+def _bodies(poses, robot_colours, static_xyr, static_colours) -> tuple:
+    """The camera's inputs as C-contiguous arrays: poses float64 (N, 3), robot colours uint8
+    (N,), static bodies float64 (M, 3) and their colours uint8 (M,); checked for one colour per
+    body."""
+    poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
     if static_xyr is None or len(static_xyr) == 0:
         static_xyr = np.zeros((0, 3))
         static_colours = np.zeros(0, dtype=np.uint8)
@@ -87,15 +101,10 @@ def cast_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
     if static_colours is None or len(static_colours) != len(static_xyr):
         raise ValueError('static_colours must give one colour per static body')
     robot_colours = np.ascontiguousarray(robot_colours, dtype=np.uint8)
-    if robot_colours.shape != (n_robots,):
+    if robot_colours.shape != (poses.shape[0],):
         raise ValueError('robot_colours must give one colour per robot')
-    ranges = np.empty((n_robots, n_bearings))
-    seen_colours = np.empty((n_robots, n_bearings), dtype=np.uint8)
-    ray_cos, ray_sin = _ray_directions(n_bearings)
-    _kernels.cast_all(poses, robot_colours, static_xyr,
-                      np.ascontiguousarray(static_colours, dtype=np.uint8), float(r_sbot),
-                      float(d_camera), ray_cos, ray_sin, ranges, seen_colours)
-    return ranges, seen_colours
+    return (poses, robot_colours, static_xyr,
+            np.ascontiguousarray(static_colours, dtype=np.uint8))
 
 
 @lru_cache(maxsize=8)
@@ -119,14 +128,9 @@ def cast_all_reference(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: 
     Its last bits may differ from the kernel's where this machine's numpy fuses a complex
     multiplication's products (AVX-512), never by more than rounding.
     """
-    poses = np.asarray(poses, dtype=np.float64)
+    poses, robot_colours, static_xyr, static_colours = _bodies(
+        poses, robot_colours, static_xyr, static_colours)
     n_robots = poses.shape[0]
-    if static_xyr is None or len(static_xyr) == 0:
-        static_xyr = np.zeros((0, 3))
-        static_colours = np.zeros(0, dtype=np.uint8)
-    static_xyr = np.asarray(static_xyr, dtype=np.float64).reshape(-1, 3)
-    if static_colours is None or len(static_colours) != len(static_xyr):
-        raise ValueError('static_colours must give one colour per static body')
     ranges = np.empty((n_robots, n_bearings))
     ranges.fill(np.inf)
     seen_colours = np.zeros((n_robots, n_bearings), dtype=np.uint8)
