@@ -233,9 +233,10 @@ class SimNode(Node):
     # -- the loops --------------------------------------------------------------------------
 
     def wait_for_controllers(self, executor, timeout: float) -> None:
-        """Wait until every robot's four links are matched, in both directions: a command
-        published before the sim's subscription has matched its publisher is lost, and with
-        many processes endpoint discovery can take seconds after a node appears in the graph."""
+        """Wait until every robot's four links are matched as this node sees them (camera_scan
+        and proximity subscribed, wheel_speeds and led published): a command published before
+        the sim's subscription has matched its publisher is lost, and with many processes
+        endpoint discovery can take seconds after a node appears in the graph."""
         deadline = time.monotonic() + timeout
         while True:
             missing = [io['name'] for io in self._robot_io[:self._count]
