@@ -60,8 +60,9 @@ class SimNode(Node):
           'lock-step: wall time to wait for a robot\'s command before its wheels stop [s]'))
         d('retry_interval', 0.5, _double(0.01, 3600.0,
           'lock-step: re-send a silent robot\'s sensors after this wall time [s]'))
-        d('startup_timeout', 60.0, _double(0.0, 3600.0,
-          'lock-step: wall time to wait for every controller to connect [s]'))
+        d('startup_timeout', 60.0, _double(
+            0.0, 3600.0, 'lock-step: wall time to wait for every controller to connect, and '
+            'for the first step\'s commands [s]'))
         d('real_time_factor', 1.0, _double(0.01, 1000.0,
           'free-running: simulated seconds per wall second'))
         d('start_paused', False, ParameterDescriptor(
@@ -127,6 +128,7 @@ class SimNode(Node):
         #: Robots whose command timed out -> the step they missed: not waited for again until
         #: they answer a step (that one or a later one, late or not).
         self._silent = {}
+        self._first_gather = False   # set when stepping starts: see _gather_commands
         for io in self._robot_io:
             io['wheels_step'] = io['led_step'] = -1   # answers to the old world's steps
         self.get_logger().info(
@@ -266,6 +268,7 @@ class SimNode(Node):
             executor.spin_once(timeout_sec=0.05)
         if self._lockstep:
             self.wait_for_controllers(executor, timeout)
+        self._first_gather = True
         self._publish_clock()
         self.get_logger().info('stepping')
         next_tick = time.monotonic()
@@ -309,6 +312,12 @@ class SimNode(Node):
         by command_timeout at every step."""
         step = self._world.step_index
         start = last_send = time.monotonic()
+        # The first answers may wait for links still being matched on the controllers' side
+        # (with many processes, seconds after this node sees them): up to startup_timeout.
+        timeout = self._command_timeout
+        if self._first_gather:
+            timeout = max(timeout, float(self.get_parameter('startup_timeout').value))
+            self._first_gather = False
 
         def answered(i: int) -> bool:
             io = self._robot_io[i]
@@ -320,7 +329,7 @@ class SimNode(Node):
             if not pending:
                 break
             now = time.monotonic()
-            if now - start > self._command_timeout:
+            if now - start > timeout:
                 break
             if now - last_send > self._retry_interval:
                 self._publish_sensors(readings, sorted(pending))
@@ -336,7 +345,7 @@ class SimNode(Node):
             if fault and i not in self._silent:
                 self._silent[i] = step
                 self.get_logger().error(
-                    f'sbot_{i}: no command for step {step} within {self._command_timeout} s; '
+                    f'sbot_{i}: no command for step {step} within {timeout:g} s; '
                     'wheels stopped until it answers again')
                 self._fault_pub.publish(String(data=f'sbot_{i} step {step}: command timeout'))
             elif i in self._silent and (not fault or

@@ -321,3 +321,27 @@ def test_free_running_steps_on_its_own_with_the_latest_command(ros_ctx, tmp_path
         assert not any(r.fault for r in end.robots)
     finally:
         stop_cleanly(proc, log, probe)
+
+
+def test_the_first_step_waits_up_to_startup_timeout_for_late_links(ros_ctx, tmp_path):
+    """Step 0's answers may come late while links are still being matched (many processes):
+    up to startup_timeout they are waited for, not faulted after command_timeout."""
+    proc, log = start_sim(tmp_path, robot_count=2, seed=3, lockstep=True, command_timeout=0.5,
+                          retry_interval=0.2, startup_timeout=8.0, markers_every=0)
+    probe = SimProbe(ros_ctx, 2)
+    try:
+        probe.wait_connected()
+        assert wait_for(lambda: all(probe.scans.values()), 20, probe.spin), log.read_text()
+        probe.spin_for(2.0)                     # four command timeouts: still waited for
+        assert probe.state_of(1) is None, 'stepped without the robots\' answers'
+        probe.answer = lambda i, step: (0.01, 0.01, LedColour.WHITE)
+        assert wait_for(lambda: probe.state_of(3) is not None, 20, probe.spin), log.read_text()
+        for step in (1, 2, 3):
+            assert not any(r.fault for r in probe.state_of(step).robots), step
+        assert not probe.faults and 'no command for step' not in log.read_text()
+        # Later steps keep command_timeout: a robot silent from now on is faulted quickly.
+        probe.answer = lambda i, step: None if i == 1 else (0.0, 0.0, LedColour.WHITE)
+        assert wait_for(lambda: probe.faults, 10, probe.spin), log.read_text()
+        alive(proc, log)
+    finally:
+        stop_cleanly(proc, log, probe)
