@@ -1,12 +1,13 @@
 """Sweep throughput on Dask (issue 7, target 4): 2 workers at least 1.8x the trials per hour of 1.
 
     python bench/bench_sweep.py
-    python bench/bench_sweep.py --trials 16 --duration 200
+    python bench/bench_sweep.py --trials 16 --duration 200 --repeat 3
 
 The same small sweep (10 robots, moving, prey at 1.80 m, P = 0.01/0.01, consecutive seeds) is
 run on a local cluster of 1 worker process and then of 2, each task being the sweep's own
 `run_trial`. The clock runs from submitting the first trial to the last result; cluster start-up
-is excluded, as it is paid once per sweep, not per trial. Both runs must give the same rows.
+is excluded, as it is paid once per sweep, not per trial. The two sizes alternate (--repeat
+times each) and the fastest run of each is compared. Both must give the same rows.
 """
 
 import argparse
@@ -69,19 +70,26 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--trials', type=int, default=12)
     parser.add_argument('--duration', type=float, default=150.0, help='simulated s per trial')
+    parser.add_argument('--repeat', type=int, default=2,
+                        help='runs of each cluster size, alternating 1, 2, 1, 2, ...; the '
+                        'fastest of each is compared (the machine is shared and noisy)')
     args = parser.parse_args()
     specs = [TrialSpec(strategy='moving', robots=10, prey_distance=1.8, seed=seed,
                        duration=args.duration).to_dict() for seed in range(args.trials)]
     capacity = machine_parallelism()
     print(f'machine: 2 busy processes give {capacity:.2f}x the throughput of 1', flush=True)
     figures = {}
-    for workers in (1, 2):
-        wall, rows = run(specs, workers)
-        errors = [r for r in rows.values() if r['status'] != 'ok']
-        figures[workers] = (wall, rows)
-        print(f'{workers} worker{"s" if workers > 1 else " "}: {len(rows)} trials in '
-              f'{wall:6.1f} s = {3600 * len(rows) / wall:7.0f} trials/hour'
-              f'{f", {len(errors)} errors" if errors else ""}', flush=True)
+    for _ in range(max(1, args.repeat)):
+        for workers in (1, 2):
+            wall, rows = run(specs, workers)
+            errors = [r for r in rows.values() if r['status'] != 'ok']
+            if workers not in figures or wall < figures[workers][0]:
+                figures[workers] = (wall, rows)
+            print(f'{workers} worker{"s" if workers > 1 else " "}: {len(rows)} trials in '
+                  f'{wall:6.1f} s = {3600 * len(rows) / wall:7.0f} trials/hour'
+                  f'{f", {len(errors)} errors" if errors else ""}', flush=True)
+    print(f'fastest: 1 worker {3600 * len(specs) / figures[1][0]:.0f} trials/hour, '
+          f'2 workers {3600 * len(specs) / figures[2][0]:.0f} trials/hour')
     speedup = figures[1][0] / figures[2][0]
     keys = ('success', 'completion_time', 'chains', 'max_distance')
     same = all(all(figures[1][1][t][k] == figures[2][1][t][k] for k in keys)
