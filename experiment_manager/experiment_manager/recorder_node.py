@@ -8,6 +8,7 @@ they are, with the custom message definitions registered so the bag is self-desc
 any error, so an interrupted trial still leaves a finished, readable bag.
 """
 
+from pathlib import Path
 import signal
 import struct
 import time
@@ -26,6 +27,12 @@ import yaml
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 #: Best effort matches every publisher (sensor_data ones included) without forcing reliability.
 BEST_EFFORT = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+#: [s] Period of the /recorder/unmatched report.
+UNMATCHED_PERIOD_S = 0.25
+#: Recorded topics whose publisher may come only later (a fault): not counted as unmatched.
+OPTIONAL_TOPICS = frozenset({'/sim/faults'})
 
 
 def trial_topics(robot_count: int, record_sensors: bool) -> dict:
@@ -89,7 +96,10 @@ class RecorderNode(Node):
         bag = self.get_parameter('bag').value
         count = int(self.get_parameter('robot_count').value)
         spec_file = self.get_parameter('spec_file').value
-        spec = yaml.safe_load(open(spec_file).read()) if spec_file else {}
+        try:
+            spec = yaml.safe_load(Path(spec_file).read_text()) if spec_file else {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise SystemExit(f'recorder: cannot read spec_file {spec_file}: {exc}') from None
         topics = trial_topics(count, bool(self.get_parameter('record_sensors').value))
         self._bag = BagRecorder()
         self._bag.open(bag, {t: name for t, (_, name) in topics.items()}, metadata=spec or {})
@@ -98,12 +108,26 @@ class RecorderNode(Node):
         # The last SwarmState step written, so a trial manager knows when the bag holds the
         # trial's end before it stops the recorder.
         self._progress_pub = self.create_publisher(UInt64, '/recorder/swarm_state_step', RELIABLE)
+        self._recorded_subs = []
         for topic, (cls, _) in topics.items():
             qos = BEST_EFFORT if topic.endswith(('camera_scan', 'proximity', '/clock')) \
                 else RELIABLE
-            self.create_subscription(cls, topic, lambda data, t=topic: self._write(t, data),
-                                     qos, raw=True)
+            sub = self.create_subscription(cls, topic, lambda data, t=topic: self._write(t, data),
+                                           qos, raw=True)
+            if topic not in OPTIONAL_TOPICS:
+                self._recorded_subs.append(sub)
+        # How many recorded topics have no publisher matched to this recorder yet, as its own
+        # subscriptions see them: a trial manager starts the sim at 0, so that step 0 of every
+        # topic reaches the bag (a publisher merely present in the graph may not be matched).
+        self._unmatched_pub = self.create_publisher(UInt64, '/recorder/unmatched', RELIABLE)
+        self.create_timer(UNMATCHED_PERIOD_S, self._report_unmatched)
         self.get_logger().info(f'ready: recording {len(topics)} topics to {bag}')
+
+    def unmatched(self) -> int:
+        return sum(1 for sub in self._recorded_subs if sub.get_publisher_count() == 0)
+
+    def _report_unmatched(self) -> None:
+        self._unmatched_pub.publish(UInt64(data=self.unmatched()))
 
     def _write(self, topic: str, data: bytes) -> None:
         # Log time: the simulated time of the latest /clock, as `ros2 bag record

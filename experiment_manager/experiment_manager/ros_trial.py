@@ -193,7 +193,8 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
     context = rclpy.Context()
     node = None
     accumulator = ScoreAccumulator(seed=spec.seed, strategy=spec.strategy)
-    seen = {'step': -1, 'recorded': -1, 'faults': 0, 'nest': None, 'prey': None}
+    seen = {'step': -1, 'recorded': -1, 'unmatched': None, 'faults': 0, 'nest': None,
+            'prey': None}
     try:
         # The manager's own node first: same domain, loopback discovery (read by rclpy.init).
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -226,6 +227,9 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
         node.create_subscription(UInt64, '/recorder/swarm_state_step',
                                  lambda m: seen.__setitem__('recorded', m.data),
                                  QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        node.create_subscription(UInt64, '/recorder/unmatched',
+                                 lambda m: seen.__setitem__('unmatched', m.data),
+                                 QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
 
         procs.start('recorder', [
             executable('experiment_manager', 'recorder'), '--ros-args',
@@ -245,6 +249,11 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
         deadline = time.monotonic() + startup_timeout
         while True:
             missing = _unconnected(node, recorded)
+            if seen['unmatched'] is None:
+                missing.append('recorder: no /recorder/unmatched report yet')
+            elif seen['unmatched']:
+                missing.append(f'recorder: {seen["unmatched"]} topics without a matched '
+                               'publisher')
             if state_sub.get_publisher_count() == 0:
                 missing.append('manager <- /sim/swarm_state')
             if not start_client.service_is_ready():
@@ -339,9 +348,10 @@ def _wait_for_recorder(executor, seen: dict, procs: _Processes,
 
 def _unconnected(node, recorded: dict) -> list:
     """What is not yet in the ROS graph: a recorder subscription or its topic's publisher."""
+    from experiment_manager.recorder_node import OPTIONAL_TOPICS
     missing = []
     for topic in recorded:
-        if topic == '/sim/faults':
+        if topic in OPTIONAL_TOPICS:
             continue   # published only on a fault
         subs = node.get_subscriptions_info_by_topic(topic)
         if not any(info.node_name == 'recorder' for info in subs):
