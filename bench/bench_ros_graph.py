@@ -27,7 +27,6 @@ sys.path.insert(0, str(REPO / 'src'))
 
 from experiment_manager.ros_trial import run_ros_trial, TrialFailed, TrialGraph  # noqa: E402
 from sbot_core.headless import run_headless  # noqa: E402
-from sbot_core.shm_cleanup import remove_zombie_segments  # noqa: E402
 from sbot_core.trial_spec import TrialSpec  # noqa: E402
 
 BASELINE = REPO / 'bench' / 'baseline_nodes.py'
@@ -80,10 +79,9 @@ class Meter:
 
 def settle(wait_s: float = 10.0) -> None:
     """Let the last graph's processes release their shared-memory ports before the next graph
-    starts: with 50 processes a new one taking a port still held by a dying one could hang in
-    Fast DDS 2.14 (docs/performance.md)."""
+    starts (run_ros_trial then removes what dead ones left): with 50 processes a new one taking
+    a port still held by a dying one could hang in Fast DDS 2.14 (docs/performance.md)."""
     time.sleep(wait_s)
-    remove_zombie_segments()
 
 
 def row(robots: int, name: str, meter: Meter) -> None:
@@ -113,7 +111,8 @@ def main() -> int:
             args.workdir.mkdir(parents=True, exist_ok=True)
             tmp = tempfile.mkdtemp(prefix='bench_ros_', dir=args.workdir)
         for k, robots in enumerate(args.robots):
-            settle(10.0 if k else 0.0)
+            if k:
+                settle()
             spec = TrialSpec(strategy='moving', robots=robots, prey_distance=2.7,
                              seed=args.seed, duration=args.steps * 0.1,
                              p_expl_to_chain=0.01, p_chain_to_expl=0.01,

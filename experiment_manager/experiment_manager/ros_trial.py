@@ -243,12 +243,12 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             controller_names.append(name)
         procs.start('sim', graph.sim_command(spec))
 
-        # Step 0 only once everything that must hear it is connected: the recorder on every
-        # topic it records, the controllers, and this manager.
-        recorded = trial_topics(spec.robots, spec.record_sensors)
+        # Step 0 only once everything that must hear it is connected, as the receiving ends
+        # see it: the recorder on every topic it records (its own matched counts), this
+        # manager; the sim then waits for its links to the controllers.
         deadline = time.monotonic() + startup_timeout
         while True:
-            missing = _unconnected(node, recorded)
+            missing = []
             if seen['unmatched'] is None:
                 missing.append('recorder: no /recorder/unmatched report yet')
             elif seen['unmatched']:
@@ -266,6 +266,8 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
                 raise TrialFailed(f'{name} exited with {dead[name]} during start-up '
                                   f'(log: {log_dir / (name + ".log")})')
             if time.monotonic() > deadline:
+                # Which topics, as far as the graph shows (names for the message only).
+                missing += _unconnected(node, trial_topics(spec.robots, spec.record_sensors))
                 raise TrialFailed(f'start-up incomplete after {startup_timeout} s: '
                                   f'{", ".join(missing[:5])}{" ..." if len(missing) > 5 else ""}'
                                   f' (logs: {log_dir})')
@@ -304,11 +306,13 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
         # recorder has the samples: a lagging recorder would lose what a stopped writer had not
         # delivered. Otherwise (stop on success, an interrupted trial) the sim stops first so
         # that nothing new comes.
-        if not (seen['step'] >= spec.steps and 'sim' not in procs.dead()):
+        sim_idle = seen['step'] >= spec.steps and 'sim' not in procs.dead()
+        if not sim_idle:
             procs.stop(['sim'])
         if node is not None:
             _wait_for_recorder(executor, seen, procs)
-        procs.stop(['sim'])
+        if sim_idle:
+            procs.stop(['sim'])
         procs.stop(['recorder'], timeout=30.0)
         procs.close()
         if bag.is_dir() and not (bag / 'metadata.yaml').exists():

@@ -17,7 +17,15 @@
 #include <stdint.h>
 #include <string.h>
 
-/* A C-contiguous buffer of `count` items of struct format `format` ("d", "q", "B", ...). */
+/* A buffer's struct item format without its byte-order prefix ("d", "f", "B", ...). */
+static const char *
+item_format(const Py_buffer *view)
+{
+    const char *f = view->format ? view->format : "B";
+    return (f[0] == '<' || f[0] == '=' || f[0] == '@') ? f + 1 : f;
+}
+
+/* A C-contiguous buffer of items of struct format `format` ("d", "q", "B", ...). */
 static int
 get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssize_t itemsize,
            int writable, const char *name)
@@ -26,10 +34,7 @@ get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssize_t itemsi
     if (PyObject_GetBuffer(obj, view, flags) < 0) {
         return -1;
     }
-    const char *f = view->format ? view->format : "B";
-    if (f[0] == '<' || f[0] == '=' || f[0] == '@') {
-        f++;
-    }
+    const char *f = item_format(view);
     int ok = view->itemsize == itemsize && (strcmp(f, format) == 0 ||
              (itemsize == 8 && format[0] == 'q' && strcmp(f, "l") == 0));
     if (!ok) {
@@ -40,6 +45,14 @@ get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssize_t itemsi
     }
     return 0;
 }
+
+/* In a kernel with Py_buffer *held[], int n_held and a `done:` label that releases them: get
+ * one buffer (get_buffer's arguments) and remember it for release, or go to done. */
+#define GET(obj, view, fmt, size, wr, name) \
+    do { \
+        if (get_buffer(obj, view, fmt, size, wr, name) < 0) goto done; \
+        held[n_held++] = view; \
+    } while (0)
 
 /*
  * cast_all(poses, robot_colours, static_xyr, static_colours, r_sbot, d_camera, ray_cos, ray_sin,
@@ -71,12 +84,6 @@ kernels_cast_all(PyObject *self, PyObject *args)
     Py_buffer *held[8];
     int n_held = 0;
     PyObject *result = NULL;
-    double *rot = NULL;
-#define GET(obj, view, fmt, size, wr, name) \
-    do { \
-        if (get_buffer(obj, view, fmt, size, wr, name) < 0) goto done; \
-        held[n_held++] = view; \
-    } while (0)
     GET(o_poses, &b_poses, "d", 8, 0, "poses");
     GET(o_rcol, &b_rcol, "B", 1, 0, "robot_colours");
     GET(o_static, &b_static, "d", 8, 0, "static_xyr");
@@ -85,17 +92,11 @@ kernels_cast_all(PyObject *self, PyObject *args)
     GET(o_sin, &b_sin, "d", 8, 0, "ray_sin");
     GET(o_ranges, &b_ranges, "d", 8, 1, "ranges");
     GET(o_cols, &b_cols, "B", 1, 1, "colours");
-#undef GET
     const Py_ssize_t n_robots = b_rcol.len, n_static = b_scol.len, n = b_cos.len / 8;
     if (b_poses.len / 8 != 3 * n_robots || b_static.len / 8 != 3 * n_static || n <= 0
             || b_sin.len / 8 != n
             || b_ranges.len / 8 != n * n_robots || b_cols.len != n * n_robots) {
         PyErr_SetString(PyExc_ValueError, "cast_all: inconsistent array sizes");
-        goto done;
-    }
-    rot = PyMem_Malloc(sizeof(double) * 2 * (size_t)(n_robots ? n_robots : 1));
-    if (rot == NULL) {
-        PyErr_NoMemory();
         goto done;
     }
     const double *poses = b_poses.buf, *stat = b_static.buf;
@@ -111,16 +112,12 @@ kernels_cast_all(PyObject *self, PyObject *args)
         cols[i] = 0;
     }
     for (Py_ssize_t v = 0; v < n_robots; v++) {
-        rot[2 * v] = cos(poses[3 * v + 2]);        /* exp(-i yaw) = cos yaw - i sin yaw */
-        rot[2 * v + 1] = -sin(poses[3 * v + 2]);
-    }
-    for (Py_ssize_t v = 0; v < n_robots; v++) {
         const double vx = poses[3 * v], vy = poses[3 * v + 1];
-        const double cr = rot[2 * v], ci = rot[2 * v + 1];
+        /* exp(-i yaw) = cos yaw - i sin yaw: rotates into the viewer's frame. */
+        const double cr = cos(poses[3 * v + 2]), ci = -sin(poses[3 * v + 2]);
         double *row = ranges + v * n;
         uint8_t *row_cols = cols + v * n;
         int inside_seen = 0;
-        double inside_range = 0.0;
         uint8_t inside_colour = 0;
         for (Py_ssize_t j = 0; j < n_robots + n_static; j++) {
             double bx, by, radius;
@@ -150,8 +147,7 @@ kernels_cast_all(PyObject *self, PyObject *args)
             const double radius_sq = radius * radius;
             const double q = dist_sq - radius_sq;   /* > 0: the viewer's centre is outside */
             if (q <= 0.0) {
-                inside_seen = 1;                    /* the last such body wins, as below */
-                inside_range = 0.0;
+                inside_seen = 1;                    /* the last such body wins */
                 inside_colour = colour;
                 continue;
             }
@@ -185,7 +181,7 @@ kernels_cast_all(PyObject *self, PyObject *args)
         }
         if (inside_seen) {
             for (Py_ssize_t k = 0; k < n; k++) {
-                row[k] = inside_range;
+                row[k] = 0.0;
                 row_cols[k] = inside_colour;
             }
         }
@@ -193,7 +189,6 @@ kernels_cast_all(PyObject *self, PyObject *args)
     Py_END_ALLOW_THREADS
     result = Py_NewRef(Py_None);
 done:
-    PyMem_Free(rot);
     while (n_held > 0) {
         PyBuffer_Release(held[--n_held]);
     }
@@ -246,16 +241,10 @@ kernels_apply_noise(PyObject *self, PyObject *args)
     Py_buffer *held[4];
     int n_held = 0;
     PyObject *result = NULL;
-#define GET(obj, view, fmt, size, wr, name) \
-    do { \
-        if (get_buffer(obj, view, fmt, size, wr, name) < 0) goto done; \
-        held[n_held++] = view; \
-    } while (0)
     GET(o_ranges, &b_ranges, "d", 8, 1, "ranges");
     GET(o_cols, &b_cols, "B", 1, 1, "colours");
     GET(o_u, &b_u, "d", 8, 0, "u");
     GET(o_z, &b_z, "d", 8, 0, "z");
-#undef GET
     const Py_ssize_t n = b_ranges.len / 8;
     double *r = b_ranges.buf;
     uint8_t *c = b_cols.buf;
@@ -320,10 +309,7 @@ get_ranges(PyObject *obj, Py_buffer *view)
     if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
         return -1;
     }
-    const char *f = view->format ? view->format : "B";
-    if (f[0] == '<' || f[0] == '=' || f[0] == '@') {
-        f++;
-    }
+    const char *f = item_format(view);
     if (!((strcmp(f, "f") == 0 && view->itemsize == 4) ||
           (strcmp(f, "d") == 0 && view->itemsize == 8))) {
         PyErr_Format(PyExc_TypeError, "ranges: expected float32 or float64, got '%s'", f);

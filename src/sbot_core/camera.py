@@ -126,7 +126,8 @@ def cast_all_reference(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: 
     """`cast_all` in numpy: the definition the kernel follows (used by the tests).
 
     Its last bits may differ from the kernel's where this machine's numpy fuses a complex
-    multiplication's products (AVX-512), never by more than rounding.
+    multiplication's products (AVX-512); near a grazing ray the difference grows (up to about
+    1e-13 m seen), no hit or colour differs.
     """
     poses, robot_colours, static_xyr, static_colours = _bodies(
         poses, robot_colours, static_xyr, static_colours)
@@ -218,12 +219,8 @@ def add_noise(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
     The draws are numpy's (the same calls, in the same order, as `add_noise_reference`); the
     kernel applies them with the same operations, so the result is bit-identical.
     """
-    if noise.range_sigma_rel <= 0.0 and noise.colour_flip_prob <= 0.0:
+    if not _noise_applies(ranges, noise, rng):
         return
-    if rng is None:
-        raise ValueError('camera noise needs a random generator')
-    if ranges.dtype != np.float64 or not ranges.flags.c_contiguous:
-        raise ValueError('add_noise works in place on C-contiguous float64 ranges')
     if seen_colours.dtype != np.uint8 or not seen_colours.flags.c_contiguous \
             or seen_colours.size != ranges.size:
         raise ValueError('add_noise needs C-contiguous uint8 colours, one per range')
@@ -240,15 +237,23 @@ def add_noise(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
 _NO_DRAWS = np.zeros(0)
 
 
-def add_noise_reference(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
-                        rng: np.random.Generator | None, d_camera: float) -> None:
-    """`add_noise` in numpy: the definition the kernel follows (used by the tests)."""
+def _noise_applies(ranges: np.ndarray, noise: CameraNoise,
+                   rng: np.random.Generator | None) -> bool:
+    """False for zero noise (nothing to do); raises for what noise cannot be applied to."""
     if noise.range_sigma_rel <= 0.0 and noise.colour_flip_prob <= 0.0:
-        return
+        return False
     if rng is None:
         raise ValueError('camera noise needs a random generator')
     if ranges.dtype != np.float64 or not ranges.flags.c_contiguous:
         raise ValueError('add_noise works in place on C-contiguous float64 ranges')
+    return True
+
+
+def add_noise_reference(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
+                        rng: np.random.Generator | None, d_camera: float) -> None:
+    """`add_noise` in numpy: the definition the kernel follows (used by the tests)."""
+    if not _noise_applies(ranges, noise, rng):
+        return
     ranges = ranges.ravel()
     seen_colours = seen_colours.ravel()
     seen = (ranges < np.inf).nonzero()[0]

@@ -14,7 +14,7 @@ from typing import Iterable, NamedTuple
 import numpy as np
 
 from sbot_core import _kernels, colours
-from sbot_core.readings import CameraReading, ProximityReading
+from sbot_core.readings import CameraReading, kernel_scan_arrays, ProximityReading
 
 _TWO_PI = 2.0 * math.pi
 
@@ -44,17 +44,12 @@ def perceive(camera: CameraReading) -> list[PerceivedObject]:
     floats.
     """
     col, rng = camera.colours, camera.ranges
-    if type(col) is not np.ndarray or col.dtype != np.uint8 or type(rng) is not np.ndarray \
-            or rng.dtype not in _KERNEL_RANGES or not col.flags.c_contiguous \
-            or not rng.flags.c_contiguous or col.ndim != 1 or rng.ndim != 1:
+    if not kernel_scan_arrays(rng, col):
         return perceive_reference(camera)
     runs = _kernels.runs(col, rng, colours.NONE)
     if runs is None:     # one colour all around: the reference's special case
         return perceive_reference(camera)
     return _objects(runs, col.size, float(camera.angle_min), float(camera.angle_increment))
-
-
-_KERNEL_RANGES = (np.dtype(np.float32), np.dtype(np.float64))
 
 
 def _objects(runs: list, n: int, angle_min: float, increment: float) -> list[PerceivedObject]:

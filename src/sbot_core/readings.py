@@ -15,6 +15,16 @@ from sbot_core import _kernels
 
 _KERNEL_RANGES = (np.dtype(np.float32), np.dtype(np.float64))
 
+
+def kernel_scan_arrays(ranges, colours) -> bool:
+    """Whether a scan's arrays are what the compiled kernels take (1-D, C-contiguous, uint8
+    colours, float32 or float64 ranges: a message's own types); others go through numpy."""
+    return (type(ranges) is np.ndarray and type(colours) is np.ndarray
+            and colours.dtype == np.uint8 and ranges.dtype in _KERNEL_RANGES
+            and ranges.ndim == 1 and colours.ndim == 1
+            and ranges.flags.c_contiguous and colours.flags.c_contiguous)
+
+
 #: The s-bot camera's bearing resolution: 360 bearings, one per degree (source 3.3.2).
 CAMERA_BEARINGS = 360
 CAMERA_ANGLE_INCREMENT = np.float32(2.0 * math.pi / CAMERA_BEARINGS)  # [rad]
@@ -79,9 +89,7 @@ class CameraReading:
         # range >= 0" fails exactly when some range is NaN or negative. The message's own
         # types go through one compiled pass (_kernels.scan_bounds, the same two reductions).
         ranges, cols = self.ranges, self.colours
-        if type(ranges) is np.ndarray and type(cols) is np.ndarray and cols.dtype == np.uint8 \
-                and ranges.dtype in _KERNEL_RANGES and ranges.flags.c_contiguous \
-                and cols.flags.c_contiguous:
+        if kernel_scan_arrays(ranges, cols):
             lowest, highest = _kernels.scan_bounds(ranges, cols)
         else:
             lowest = np.minimum.reduce(np.asarray(ranges), axis=None)
