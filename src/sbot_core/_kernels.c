@@ -2,7 +2,7 @@
  * Compiled inner loops of the camera and the controller's perception (issue 7).
  *
  * Each function is a line-by-line transcription of a numpy reference that stays in the Python
- * module (camera._cast_reference, perception._runs_reference, readings' numpy checks); the tests
+ * module (camera.cast_all_reference, perception.perceive_reference, readings' numpy checks); the tests
  * compare the two bit for bit. Built with -ffp-contract=off: no fused multiply-add, so every
  * product and sum is rounded as numpy rounds it.
  *
@@ -16,6 +16,8 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+
+#include "_scan_runs.h"
 
 /* A buffer's struct item format without its byte-order prefix ("d", "f", "B", ...). */
 static const char *
@@ -319,10 +321,24 @@ get_ranges(PyObject *obj, Py_buffer *view)
     return 0;
 }
 
+/* scan_runs' emit for kernels_runs: append (colour, start, end, distance) to a list. */
+static int
+append_run(const scan_run *run, void *list)
+{
+    PyObject *item = Py_BuildValue("(innd)", run->colour, (Py_ssize_t)run->start,
+                                   (Py_ssize_t)run->end, run->distance);
+    if (item == NULL || PyList_Append(list, item) < 0) {
+        Py_XDECREF(item);
+        return -1;
+    }
+    Py_DECREF(item);
+    return 0;
+}
+
 /*
  * runs(colours, ranges) -> list of (colour, start, end, distance) or None
  *
- * perception._runs_reference: the maximal runs of equal colour around the ring, in order of
+ * perception.perceive_reference: the maximal runs of equal colour around the ring, in order of
  * their first index, the run that wraps through index 0 merged into the last one (its end then
  * beyond n); distance is the run's smallest range. Runs of `none_colour` are left out. None
  * when the whole ring is one colour (the caller's special case).
@@ -350,49 +366,17 @@ kernels_runs(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "runs: colours and ranges differ in length");
         goto done;
     }
-    if (n == 0) {
-        result = PyList_New(0);
-        goto done;
-    }
-    /* First start after index 0: a run that begins at 0 (and is not a continuation of the
-     * last bearing's run) starts there. */
-    Py_ssize_t first = 0;
-    if (c[0] == c[n - 1]) {
-        first = 1;
-        while (first < n && c[first] == c[first - 1]) {
-            first++;
-        }
-        if (first == n) {
-            result = Py_NewRef(Py_None);   /* one colour all around */
-            goto done;
-        }
-    }
     result = PyList_New(0);
     if (result == NULL) {
         goto done;
     }
-    Py_ssize_t start = first;
-    while (start < first + n) {
-        const uint8_t colour = c[start % n];
-        double lowest = range_at(&ranges_view, start % n);
-        Py_ssize_t end = start + 1;
-        while (end < first + n && c[end % n] == colour) {
-            const double r = range_at(&ranges_view, end % n);
-            if (r < lowest || isnan(r)) {
-                lowest = r;               /* np.minimum: a NaN wins */
-            }
-            end++;
-        }
-        if (colour != none_colour) {
-            PyObject *item = Py_BuildValue("(innd)", (int)colour, start, end, lowest);
-            if (item == NULL || PyList_Append(result, item) < 0) {
-                Py_XDECREF(item);
-                Py_CLEAR(result);
-                goto done;
-            }
-            Py_DECREF(item);
-        }
-        start = end;
+    const int found = scan_runs(c, ranges_view.buf, (size_t)ranges_view.itemsize, n,
+                                none_colour, append_run, result);
+    if (found == 1) {
+        Py_SETREF(result, Py_NewRef(Py_None));   /* one colour all around */
+    }
+    else if (found < 0) {
+        Py_CLEAR(result);
     }
 done:
     PyBuffer_Release(&cols_view);

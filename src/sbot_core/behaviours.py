@@ -65,19 +65,18 @@ def move_perpendicular(alpha: float) -> Vec2:
 
 #: (cos b_j, sin b_j) of the sensor directions seen so far, by the directions' bytes: every
 #: robot has the same 16 sensors, so this holds one entry (bounded in case of odd callers).
-_UNIT_VECTORS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+_UNIT_VECTORS: dict[tuple, tuple[tuple[float, ...], tuple[float, ...]]] = {}
 
 
-def _unit_vectors(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """np.cos and np.sin of float64 angles (read-only), computed once per set of angles."""
+def _unit_vectors(angles: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """math.cos and math.sin of float64 angles, computed once per set of angles."""
     key = (angles.shape, angles.tobytes())
     found = _UNIT_VECTORS.get(key)
     if found is None:
         if len(_UNIT_VECTORS) >= 64:
             _UNIT_VECTORS.clear()
-        found = (np.cos(angles), np.sin(angles))
-        for array in found:
-            array.flags.writeable = False
+        values = angles.ravel().tolist()
+        found = (tuple(math.cos(b) for b in values), tuple(math.sin(b) for b in values))
         _UNIT_VECTORS[key] = found
     return found
 
@@ -85,13 +84,20 @@ def _unit_vectors(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def avoid_collisions(angles: np.ndarray, activations: np.ndarray) -> Vec2:
     """Eq. 3.3: F_ac = -sum_j A_j (cos b_j, sin b_j), repulsion from what the IR sensors feel.
 
-    angles b_j [rad] relative to the heading, activations A_j in [0, 1].
+    angles b_j [rad] relative to the heading, activations A_j in [0, 1]. Summed in sensor
+    order with the C library's cos and sin (not numpy's dot product, whose order of summation
+    and SIMD cosine depend on the CPU): the same bits on every machine, and what the compiled
+    control step (_control.c) computes.
     """
-    a = np.asarray(activations, dtype=np.float64)
-    if not np.count_nonzero(a):
+    a = np.asarray(activations, dtype=np.float64).ravel().tolist()
+    if not any(a):
         return ZERO
     cos_b, sin_b = _unit_vectors(np.asarray(angles, dtype=np.float64))
-    return (-float(a @ cos_b), -float(a @ sin_b))
+    x = y = 0.0
+    for a_j, cos_j, sin_j in zip(a, cos_b, sin_b):
+        x += a_j * cos_j
+        y += a_j * sin_j
+    return (-x, -y)
 
 
 def adjust_angle(alpha1: float, alpha2: float) -> Vec2:

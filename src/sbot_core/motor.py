@@ -26,18 +26,21 @@ def motor_control(f_res: Sequence[float], v_max: float) -> WheelCommand:
 
     alpha_res = atan2(F_y, F_x) in [0, 2 pi), magnitude min(|F_res|, 1). In the front half the
     robot drives forwards, in the rear half backwards, turning towards alpha_res (ahead or
-    behind). A zero vector stops the wheels.
+    behind). A zero (or not finite) vector stops the wheels.
     """
     fx, fy = float(f_res[0]), float(f_res[1])
-    magnitude = math.hypot(fx, fy)
-    if magnitude == 0.0 or not math.isfinite(magnitude):
+    if not (math.isfinite(fx) and math.isfinite(fy)) or (fx == 0.0 and fy == 0.0):
         return WheelCommand.stop()
     alpha = math.atan2(fy, fx)
     if alpha < 0.0:
         alpha += _TWO_PI
         if alpha >= _TWO_PI:        # a tiny negative angle rounds up to 2 pi: it is 0
             alpha = 0.0
-    m = min(magnitude, 1.0)
+    # min(|F|, 1): a component of 1 or more makes it 1 (and its square could overflow); below,
+    # sqrt of the sum of squares, which C computes identically (math.hypot is CPython's own).
+    m = 1.0
+    if not (abs(fx) >= 1.0 or abs(fy) >= 1.0):
+        m = min(math.sqrt(fx * fx + fy * fy), 1.0)
     if alpha < 0.5 * math.pi:               # 0 <= a < pi/2
         left, right = math.cos(2.0 * alpha), 1.0
     elif alpha < math.pi:                   # pi/2 <= a < pi

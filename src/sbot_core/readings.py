@@ -8,6 +8,7 @@ headless run and a ROS run see bit-identical numbers.
 
 from dataclasses import dataclass
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -155,8 +156,9 @@ class ProximityReading:
         raise AssertionError('validate() refused valid proximity values')
 
 
-@dataclass(frozen=True)
-class WheelCommand:
+class WheelCommand(NamedTuple):
+    """Two wheel speeds (a NamedTuple: cheap to build, every robot answers one per step)."""
+
     left: float                 # [m/s] left wheel ground speed, |left| <= v_max
     right: float                # [m/s]
 

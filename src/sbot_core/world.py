@@ -24,6 +24,7 @@ from the trial's sensor-noise stream (seeding.py), camera before proximity, once
 sense() returns the cached readings when nothing changed since its last call.
 """
 
+from itertools import chain
 import math
 from typing import Sequence
 
@@ -40,6 +41,8 @@ from sbot_core.seeding import sensor_noise_rng
 
 NEST_XY = (0.0, 0.0)  # [m] the nest sits at the origin (SPEC section 4)
 ROLL_PITCH_INERTIA = 1e3  # [kg m^2] about x and y: keeps the cylinders upright in contacts
+#: The LED colours a robot can show (set_led), as a set for the whole swarm's check at once.
+_ROBOT_COLOURS = frozenset(col.ROBOT_COLOURS)
 
 
 class World:
@@ -154,12 +157,17 @@ class World:
         np.clip is the same min(max(v, -v_max), v_max) per wheel)."""
         if len(commands) != self.robot_count:
             raise ValueError(f'{len(commands)} commands for {self.robot_count} robots')
-        wheels = np.array([(c.left, c.right) for c in commands], dtype=np.float64)
-        if not np.isfinite(wheels).all():
+        # WheelCommands are (left, right) tuples: one flat list of floats is the quickest way
+        # into numpy. Its sum is finite when every value is, unless it overflows (then the
+        # command by command check decides).
+        speeds = list(chain.from_iterable(commands))
+        if not math.isfinite(sum(speeds)):
             for i, command in enumerate(commands):
                 self._clipped(i, command)       # raises for the first non-finite command
         v_max = self.params.v_max
-        np.clip(wheels.reshape(self._wheels.shape), -v_max, v_max, out=self._wheels)
+        out = self._wheels
+        wheels = np.array(speeds, dtype=np.float64).reshape(out.shape)
+        np.minimum(np.maximum(wheels, -v_max, out=out), v_max, out=out)
 
     def _clipped(self, i: int, command: WheelCommand) -> tuple[float, float]:
         left, right = float(command.left), float(command.right)
@@ -180,8 +188,9 @@ class World:
         """LED colours of every robot, in robot order (set_led for each, at once)."""
         if len(colours) != self.robot_count:
             raise ValueError(f'{len(colours)} colours for {self.robot_count} robots')
-        for i, colour in enumerate(colours):
-            self._check_led(i, colour)
+        if not _ROBOT_COLOURS.issuperset(colours):
+            for i, colour in enumerate(colours):
+                self._check_led(i, colour)      # raises for the first colour not allowed
         new = np.array(colours, dtype=np.uint8)
         if new.tobytes() != self._colours.tobytes():
             self._colours[:] = new
