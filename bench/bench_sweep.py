@@ -7,7 +7,9 @@ The same small sweep (10 robots, moving, prey at 1.80 m, P = 0.01/0.01, consecut
 run on a local cluster of 1 worker process and then of 2, each task being the sweep's own
 `run_trial`. The clock runs from submitting the first trial to the last result; cluster start-up
 is excluded, as it is paid once per sweep, not per trial. The two sizes alternate (--repeat
-times each) and the fastest run of each is compared. Both must give the same rows.
+times each) and the fastest run of each is compared. Both must give the same rows. Beside it,
+what the machine gives: two busy loops against one, and half of the same trials in two plain
+processes against one (no Dask), which bounds what 2 workers can reach.
 """
 
 import argparse
@@ -50,6 +52,31 @@ def machine_parallelism() -> float:
     return 2 * one / two
 
 
+def _run_chunk(specs: list) -> int:
+    for spec in specs:
+        run_trial(spec)
+    return len(specs)
+
+
+def plain_parallelism(specs: list) -> float:
+    """Throughput of the same trials in 2 plain processes over 1 (no Dask): what the machine's
+    2 cores give for this very work right now, the bound of any 2-worker sweep.
+
+    Two trials at once run slower each than one alone on this VM (shared caches, memory and
+    host), by more than two busy loops do; this ceiling is measured on the trials themselves."""
+    from concurrent.futures import ProcessPoolExecutor
+    half = specs[:max(1, len(specs) // 2)]
+    with ProcessPoolExecutor(2) as pool:
+        list(pool.map(_run_chunk, [half[:1], half[:1]]))   # start and warm both processes
+        started = time.perf_counter()
+        pool.submit(_run_chunk, half).result()
+        one = time.perf_counter() - started
+        started = time.perf_counter()
+        list(pool.map(_run_chunk, [half, half]))
+        two = time.perf_counter() - started
+    return 2 * one / two
+
+
 def run(specs: list, workers: int) -> tuple[float, dict]:
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
@@ -68,9 +95,9 @@ def run(specs: list, workers: int) -> tuple[float, dict]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--trials', type=int, default=12)
+    parser.add_argument('--trials', type=int, default=24)
     parser.add_argument('--duration', type=float, default=150.0, help='simulated s per trial')
-    parser.add_argument('--repeat', type=int, default=2,
+    parser.add_argument('--repeat', type=int, default=3,
                         help='runs of each cluster size, alternating 1, 2, 1, 2, ...; the '
                         'fastest of each is compared (the machine is shared and noisy)')
     args = parser.parse_args()
@@ -78,6 +105,9 @@ def main() -> int:
                        duration=args.duration).to_dict() for seed in range(args.trials)]
     capacity = machine_parallelism()
     print(f'machine: 2 busy processes give {capacity:.2f}x the throughput of 1', flush=True)
+    plain = plain_parallelism(specs)
+    print(f'machine: 2 plain processes running these trials give {plain:.2f}x the throughput '
+          'of 1', flush=True)
     figures = {}
     for _ in range(max(1, args.repeat)):
         for workers in (1, 2):
@@ -94,8 +124,8 @@ def main() -> int:
     keys = ('success', 'completion_time', 'chains', 'max_distance')
     same = all(all(figures[1][1][t][k] == figures[2][1][t][k] for k in keys)
                for t in figures[1][1])
-    print(f'speed-up 2 workers / 1 worker: {speedup:.2f}x (the machine\'s own: '
-          f'{capacity:.2f}x); same results: {same}')
+    print(f'speed-up 2 workers / 1 worker: {speedup:.2f}x (the machine\'s own: busy loops '
+          f'{capacity:.2f}x, these trials without Dask {plain:.2f}x); same results: {same}')
     passed = speedup >= TARGET and same
     print(f'   {"PASS" if passed else "FAIL"}  2 workers >= {TARGET}x the trials per hour of 1')
     return 0 if passed else 1
