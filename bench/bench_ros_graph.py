@@ -16,6 +16,7 @@ the headless run of the same seed, so a fast wrong answer cannot pass.
 import argparse
 import math
 from pathlib import Path
+import shutil
 import sys
 import tempfile
 import time
@@ -102,52 +103,63 @@ def main() -> int:
     parser.add_argument('--steps', type=int, default=600, help='control steps per trial')
     parser.add_argument('--seed', type=int, default=3)
     parser.add_argument('--workdir', type=Path,
-                        help='keep the bags and logs here (default: a temporary directory)')
+                        help='keep the bags and logs here (default: a temporary directory, '
+                        'removed unless a trial failed)')
     args = parser.parse_args()
-    ok = True
     print(f'{"robots":>6} {"graph":>6} {"x real time":>12} {"steps/s":>8} {"peak RSS MiB":>13}')
-    with tempfile.TemporaryDirectory(prefix='bench_ros_') as tmp:
-        if args.workdir is not None:
-            args.workdir.mkdir(parents=True, exist_ok=True)
-            tmp = tempfile.mkdtemp(prefix='bench_ros_', dir=args.workdir)
-        for k, robots in enumerate(args.robots):
-            if k:
-                settle()
-            spec = TrialSpec(strategy='moving', robots=robots, prey_distance=2.7,
-                             seed=args.seed, duration=args.steps * 0.1,
-                             p_expl_to_chain=0.01, p_chain_to_expl=0.01,
-                             r_init=start_radius(robots))
-            try:
-                real, result = measure(spec, None, Path(tmp), 'real')
-            except TrialFailed as exc:
-                print(f'{robots:>6}   real  failed: {exc}')
-                ok = False
-                continue
-            row(robots, 'real', real)
-            same = result.score == run_headless(spec).score
-            faults = f', {result.faults} robot-steps without a command' if result.faults else ''
-            print(f'{robots:>6} score equals headless: {same}{faults}')
-            ok &= same
-            settle()
-            try:
-                bare, _ = measure(spec, BareGraph(), Path(tmp), 'bare')
-            except TrialFailed as exc:
-                print(f'{robots:>6}   bare  failed: {exc}')
-                ok = False
-                continue
-            row(robots, 'bare', bare)
-            ratio = real.rate() / bare.rate()
-            print(f'{robots:>6} ratio real/bare {ratio:.2f}')
-            if robots == 10:
-                checks = [(f'10 robots >= {RATE_TARGET:.0f}x real time', real.rate() >=
-                           RATE_TARGET),
-                          (f'real/bare >= {RATIO_TARGET}', ratio >= RATIO_TARGET),
-                          (f'peak RSS <= {MEMORY_TARGET} MiB',
-                           real.peak_rss / 2**20 <= MEMORY_TARGET)]
-                for text, passed in checks:
-                    print(f'   {"PASS" if passed else "FAIL"}  {text}')
-                    ok &= passed
+    if args.workdir is not None:
+        args.workdir.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix='bench_ros_', dir=args.workdir))
+    ok, trial_failed = run_all(args, tmp)
+    if trial_failed:
+        print(f'bags and logs kept in {tmp}')
+    elif args.workdir is None:
+        shutil.rmtree(tmp, ignore_errors=True)
     return 0 if ok else 1
+
+
+def run_all(args: argparse.Namespace, tmp: Path) -> tuple[bool, bool]:
+    """Every robot count's real and bare graph, printing as they go: (every check passed,
+    some trial failed)."""
+    ok, trial_failed = True, False
+    for k, robots in enumerate(args.robots):
+        if k:
+            settle()
+        spec = TrialSpec(strategy='moving', robots=robots, prey_distance=2.7,
+                         seed=args.seed, duration=args.steps * 0.1,
+                         p_expl_to_chain=0.01, p_chain_to_expl=0.01,
+                         r_init=start_radius(robots))
+        try:
+            real, result = measure(spec, None, Path(tmp), 'real')
+        except TrialFailed as exc:
+            print(f'{robots:>6}   real  failed: {exc}')
+            ok, trial_failed = False, True
+            continue
+        row(robots, 'real', real)
+        same = result.score == run_headless(spec).score
+        faults = f', {result.faults} robot-steps without a command' if result.faults else ''
+        print(f'{robots:>6} score equals headless: {same}{faults}')
+        ok &= same
+        settle()
+        try:
+            bare, _ = measure(spec, BareGraph(), Path(tmp), 'bare')
+        except TrialFailed as exc:
+            print(f'{robots:>6}   bare  failed: {exc}')
+            ok, trial_failed = False, True
+            continue
+        row(robots, 'bare', bare)
+        ratio = real.rate() / bare.rate()
+        print(f'{robots:>6} ratio real/bare {ratio:.2f}')
+        if robots == 10:
+            checks = [(f'10 robots >= {RATE_TARGET:.0f}x real time', real.rate() >=
+                       RATE_TARGET),
+                      (f'real/bare >= {RATIO_TARGET}', ratio >= RATIO_TARGET),
+                      (f'peak RSS <= {MEMORY_TARGET} MiB',
+                       real.peak_rss / 2**20 <= MEMORY_TARGET)]
+            for text, passed in checks:
+                print(f'   {"PASS" if passed else "FAIL"}  {text}')
+                ok &= passed
+    return ok, trial_failed
 
 
 if __name__ == '__main__':

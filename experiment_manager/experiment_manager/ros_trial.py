@@ -78,14 +78,27 @@ class _Processes:
         self.procs: dict[str, subprocess.Popen] = {}
         self._logs = []
 
-    def start(self, name: str, cmd: list) -> subprocess.Popen:
-        log = open(self.log_dir / f'{name}.log', 'w')
+    def start(self, name: str, cmd: list, reason: str | None = None) -> subprocess.Popen:
+        """Start `name`; with a reason it is a restart, logged after the earlier output."""
+        log = open(self.log_dir / f'{name}.log', 'a' if reason else 'w')
+        if reason:
+            log.write(f'--- restarted by the experiment manager: {reason}\n')
+            log.flush()
         self._logs.append(log)
         proc = subprocess.Popen([str(c) for c in cmd], env=self.env, stdout=log,
                                 stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                 start_new_session=True)
         self.procs[name] = proc
         return proc
+
+    def cpu_seconds(self, name: str) -> float | None:
+        """CPU time [s] the process has used so far; None if it is gone."""
+        import psutil
+        try:
+            times = psutil.Process(self.procs[name].pid).cpu_times()
+        except (KeyError, psutil.Error):
+            return None
+        return times.user + times.system
 
     def dead(self) -> dict:
         return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
@@ -237,16 +250,19 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             '-p', f'record_sensors:={str(spec.record_sensors).lower()}',
             '-p', f'spec_file:={spec_file}'])
         graph = graph or TrialGraph()
-        controller_names = []
-        for name, cmd in graph.controller_commands(spec, params_file):
+        controller_commands = dict(graph.controller_commands(spec, params_file))
+        controller_names = list(controller_commands)
+        for name, cmd in controller_commands.items():
             procs.start(name, cmd)
-            controller_names.append(name)
         procs.start('sim', graph.sim_command(spec))
 
         # Step 0 only once everything that must hear it is connected, as the receiving ends
         # see it: the recorder on every topic it records (its own matched counts), this
         # manager; the sim then waits for its links to the controllers.
         deadline = time.monotonic() + startup_timeout
+        restart_at = time.monotonic() + startup_timeout * RESTART_AFTER
+        restarts: dict[str, int] = {}
+        cpu_seen: dict[str, tuple[float, float]] = {}
         while True:
             missing = []
             if seen['unmatched'] is None:
@@ -265,6 +281,10 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
                 name = sorted(dead)[0]
                 raise TrialFailed(f'{name} exited with {dead[name]} during start-up '
                                   f'(log: {log_dir / (name + ".log")})')
+            if time.monotonic() > restart_at:
+                restart_at = time.monotonic() + HUNG_CHECK_S
+                _restart_hung_controllers(node, spec, controller_commands, procs, restarts,
+                                          cpu_seen)
             if time.monotonic() > deadline:
                 # Which topics, as far as the graph shows (names for the message only).
                 missing += _unconnected(node, trial_topics(spec.robots, spec.record_sensors))
@@ -348,6 +368,71 @@ def _wait_for_recorder(executor, seen: dict, procs: _Processes,
             print(f'experiment: the recorder stopped at step {seen["recorded"]} of '
                   f'{seen["step"]} for {idle_timeout:.0f} s; closing the bag', file=sys.stderr)
             return
+
+
+#: From this fraction of the start-up timeout on, every HUNG_CHECK_S a controller process whose
+#: endpoints are not all in the ROS graph and that used less than HUNG_CPU_S of CPU since the
+#: last check is restarted, at most MAX_RESTARTS times (see _restart_hung_controllers). One
+#: that is merely slow (50 processes importing on 2 cores) is busy, so it is left alone.
+RESTART_AFTER = 1.0 / 3.0
+HUNG_CHECK_S = 10.0     # [s]
+HUNG_CPU_S = 0.1        # [s]
+MAX_RESTARTS = 2
+
+#: The endpoints a robot's controller creates: (topic under /sbot_i, published by it).
+CONTROLLER_ENDPOINTS = (('camera_scan', False), ('proximity', False), ('wheel_speeds', True),
+                        ('led', True), ('status', True))
+
+
+def _silent_robots(node, robots: int) -> list[int]:
+    """Robots whose controller endpoints are not all in the ROS graph yet."""
+    silent = []
+    for i in range(robots):
+        for topic, published in CONTROLLER_ENDPOINTS:
+            name = f'/sbot_{i}/{topic}'
+            infos = (node.get_publishers_info_by_topic(name) if published
+                     else node.get_subscriptions_info_by_topic(name))
+            if not any(info.node_name == 'controller' for info in infos):
+                silent.append(i)
+                break
+    return silent
+
+
+def _restart_hung_controllers(node, spec: TrialSpec, commands: dict, procs: _Processes,
+                              restarts: dict, cpu_seen: dict) -> None:
+    """Restart the controller processes that are silent in the graph and idle.
+
+    A Fast DDS 2.14 participant can block for good on a shared-memory port mutex while it
+    creates its endpoints, when another process holds the port it picked (docs/performance.md,
+    50 controller processes). The sim is still paused: no robot has stepped, so a restarted
+    controller (same command, same seed) gives the same trial.
+    """
+    silent = _silent_robots(node, spec.robots)
+    if spec.single_process:
+        names = ['controllers'] if silent and 'controllers' in commands else []
+    else:
+        names = [f'controller_{i}' for i in silent if f'controller_{i}' in commands]
+    now = time.monotonic()
+    hung = []
+    for name in names:
+        cpu = procs.cpu_seconds(name)
+        before = cpu_seen.get(name)
+        cpu_seen[name] = (now, cpu)
+        if cpu is None or before is None or before[1] is None or restarts.get(name, 0) >= \
+                MAX_RESTARTS:
+            continue
+        if now - before[0] >= 0.9 * HUNG_CHECK_S and cpu - before[1] < HUNG_CPU_S:
+            hung.append(name)
+    if not hung:
+        return
+    procs.stop(hung, timeout=2.0)
+    for name in hung:
+        restarts[name] = restarts.get(name, 0) + 1
+        reason = (f'its ROS endpoints had not appeared and it used no CPU for '
+                  f'{HUNG_CHECK_S:.0f} s (restart {restarts[name]} of {MAX_RESTARTS})')
+        node.get_logger().warning(f'{name}: {reason}; restarting it')
+        procs.start(name, commands[name], reason=reason)
+        cpu_seen.pop(name, None)
 
 
 def _unconnected(node, recorded: dict) -> list:

@@ -154,7 +154,7 @@ class World:
 
     def set_all(self, commands: Sequence[WheelCommand]) -> None:
         """Wheel speeds of every robot, in robot order (set_wheel_speeds for each, at once:
-        np.clip is the same min(max(v, -v_max), v_max) per wheel)."""
+        np.maximum then np.minimum are its min(max(v, -v_max), v_max) per wheel)."""
         if len(commands) != self.robot_count:
             raise ValueError(f'{len(commands)} commands for {self.robot_count} robots')
         # WheelCommands are (left, right) tuples: one flat list of floats is the quickest way

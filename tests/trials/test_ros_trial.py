@@ -9,6 +9,7 @@ import numpy as np
 import psutil
 import pytest
 
+from experiment_manager.ros_trial import run_ros_trial, TrialGraph
 from sbot_core.bag_io import read_swarm_states, score_bag
 from sbot_core.headless import run_headless
 from sbot_core.trial_spec import TrialSpec
@@ -175,3 +176,35 @@ def test_a_lagging_recorder_still_gets_every_step_into_the_bag(tmp_path):
     assert proc.returncode == 0, err
     assert json.loads(out.strip().splitlines()[-1])['steps_seen'] == spec.steps + 1
     _assert_bag_equals_headless(bag, spec)
+
+
+class _HangsOnceGraph(TrialGraph):
+    """The real graph, except that robot 1's first controller process never joins it (as a
+    Fast DDS participant hung in its shared-memory port does); later starts are real."""
+
+    def __init__(self, marker) -> None:
+        self.marker = marker
+
+    def controller_commands(self, spec: TrialSpec, params_file) -> list:
+        commands = super().controller_commands(spec, params_file)
+        name, cmd = commands[1]
+        script = f'if [ -e "{self.marker}" ]; then exec "$@"; fi; touch "{self.marker}"; ' \
+            'exec sleep 600'
+        commands[1] = (name, ['sh', '-c', script, 'sh', *map(str, cmd)])
+        return commands
+
+
+def test_a_controller_that_never_joins_is_restarted_before_step_0(tmp_path):
+    spec = SPEC.with_(robots=3, seed=14, duration=10.0)
+    result = run_ros_trial(spec, tmp_path / 'bag', log_dir=tmp_path / 'logs',
+                           startup_timeout=60.0, graph=_HangsOnceGraph(tmp_path / 'hung'))
+    assert (tmp_path / 'hung').exists(), 'the first start did not hang'
+    log = (tmp_path / 'logs' / 'controller_1.log').read_text()
+    assert '--- restarted by the experiment manager: its ROS endpoints had not appeared and it ' \
+        'used no CPU' in log
+    assert 'ready' in log.split('--- restarted')[1]
+    for name in ('controller_0', 'controller_2'):
+        assert '--- restarted' not in (tmp_path / 'logs' / f'{name}.log').read_text()
+    # Restarted before any step, with the same seed: the trial is the headless one.
+    assert result.faults == 0
+    _assert_bag_equals_headless(tmp_path / 'bag', spec)
