@@ -7,9 +7,11 @@ from setuptools import Extension, setup
 COMPILE_ARGS = ['-O2', '-ffp-contract=off', '-std=c11', '-Wall', '-Wextra',
                 '-Wno-unused-parameter']
 
+HEADERS = ['sbot_core/_buffer_format.h', 'sbot_core/_scan_runs.h']
+
 setup(ext_modules=[
-    Extension('sbot_core._kernels', ['sbot_core/_kernels.c'], depends=['sbot_core/_scan_runs.h'],
+    Extension('sbot_core._kernels', ['sbot_core/_kernels.c'], depends=HEADERS,
               extra_compile_args=COMPILE_ARGS),
-    Extension('sbot_core._control', ['sbot_core/_control.c'],
-              depends=['sbot_core/_scan_runs.h'], extra_compile_args=COMPILE_ARGS),
+    Extension('sbot_core._control', ['sbot_core/_control.c'], depends=HEADERS,
+              extra_compile_args=COMPILE_ARGS),
 ])

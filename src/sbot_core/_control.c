@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "_buffer_format.h"
 #include "_scan_runs.h"
 
 /* states.State */
@@ -535,10 +536,7 @@ get_array(PyObject *obj, Py_buffer *view, int want_bytes)
         PyErr_Clear();
         return 0;
     }
-    const char *f = view->format ? view->format : "B";
-    if (f[0] == '<' || f[0] == '=' || f[0] == '@') {
-        f++;
-    }
+    const char *f = buffer_item_format(view);
     int ok = view->ndim == 1 && f[1] == '\0';
     if (want_bytes) {
         ok = ok && f[0] == 'B' && view->itemsize == 1;

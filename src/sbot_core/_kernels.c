@@ -17,15 +17,8 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "_buffer_format.h"
 #include "_scan_runs.h"
-
-/* A buffer's struct item format without its byte-order prefix ("d", "f", "B", ...). */
-static const char *
-item_format(const Py_buffer *view)
-{
-    const char *f = view->format ? view->format : "B";
-    return (f[0] == '<' || f[0] == '=' || f[0] == '@') ? f + 1 : f;
-}
 
 /* A C-contiguous buffer of items of struct format `format` ("d", "q", "B", ...). */
 static int
@@ -36,7 +29,7 @@ get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssize_t itemsi
     if (PyObject_GetBuffer(obj, view, flags) < 0) {
         return -1;
     }
-    const char *f = item_format(view);
+    const char *f = buffer_item_format(view);
     int ok = view->itemsize == itemsize && (strcmp(f, format) == 0 ||
              (itemsize == 8 && format[0] == 'q' && strcmp(f, "l") == 0));
     if (!ok) {
@@ -311,7 +304,7 @@ get_ranges(PyObject *obj, Py_buffer *view)
     if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
         return -1;
     }
-    const char *f = item_format(view);
+    const char *f = buffer_item_format(view);
     if (!((strcmp(f, "f") == 0 && view->itemsize == 4) ||
           (strcmp(f, "d") == 0 && view->itemsize == 8))) {
         PyErr_Format(PyExc_TypeError, "ranges: expected float32 or float64, got '%s'", f);
