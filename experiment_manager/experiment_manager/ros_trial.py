@@ -251,7 +251,6 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             '-p', f'spec_file:={spec_file}'])
         graph = graph or TrialGraph()
         controller_commands = dict(graph.controller_commands(spec, params_file))
-        controller_names = list(controller_commands)
         for name, cmd in controller_commands.items():
             procs.start(name, cmd)
         procs.start('sim', graph.sim_command(spec))
@@ -305,7 +304,7 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
                 which = 'sim' if 'sim' in dead else 'recorder'
                 raise TrialFailed(f'the {which} process exited with {dead[which]} '
                                   f'(log: {log_dir / (which + ".log")})')
-            for name in controller_names:
+            for name in controller_commands:
                 if name in dead and not seen.get(f'dead_{name}'):
                     seen[f'dead_{name}'] = True
                     node.get_logger().error(

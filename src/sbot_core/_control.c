@@ -184,6 +184,28 @@ static struct {
     double cos_b[CACHED_SENSORS], sin_b[CACHED_SENSORS];
 } unit_vectors;
 
+/* Whether unit_vectors holds the perception's sensor directions, filling it if they fit. */
+static int
+cache_unit_vectors(const perception *p)
+{
+    if (p->n_prox > CACHED_SENSORS) {
+        return 0;
+    }
+    const size_t bytes = (size_t)p->n_prox * p->prox_itemsize;
+    if (unit_vectors.n != p->n_prox || unit_vectors.itemsize != p->prox_itemsize ||
+            memcmp(unit_vectors.angles, p->prox_angles, bytes) != 0) {
+        for (Py_ssize_t j = 0; j < p->n_prox; j++) {
+            const double b = scan_range_at(p->prox_angles, p->prox_itemsize, j);
+            unit_vectors.cos_b[j] = cos(b);
+            unit_vectors.sin_b[j] = sin(b);
+        }
+        memcpy(unit_vectors.angles, p->prox_angles, bytes);
+        unit_vectors.n = p->n_prox;
+        unit_vectors.itemsize = p->prox_itemsize;
+    }
+    return 1;
+}
+
 /* eq. 3.3, summed in sensor order */
 static vec2
 avoid_collisions(const perception *p)
@@ -195,31 +217,13 @@ avoid_collisions(const perception *p)
     if (!any) {
         return ZERO;
     }
-    const size_t bytes = (size_t)p->n_prox * p->prox_itemsize;
-    const int cached = p->n_prox <= CACHED_SENSORS;
-    if (cached && !(unit_vectors.n == p->n_prox && unit_vectors.itemsize == p->prox_itemsize &&
-                    memcmp(unit_vectors.angles, p->prox_angles, bytes) == 0)) {
-        for (Py_ssize_t j = 0; j < p->n_prox; j++) {
-            const double b = scan_range_at(p->prox_angles, p->prox_itemsize, j);
-            unit_vectors.cos_b[j] = cos(b);
-            unit_vectors.sin_b[j] = sin(b);
-        }
-        memcpy(unit_vectors.angles, p->prox_angles, bytes);
-        unit_vectors.n = p->n_prox;
-        unit_vectors.itemsize = p->prox_itemsize;
-    }
+    const int cached = cache_unit_vectors(p);
     double x = 0.0, y = 0.0;
     for (Py_ssize_t j = 0; j < p->n_prox; j++) {
         const double a = scan_range_at(p->prox_activations, p->prox_itemsize, j);
-        if (cached) {
-            x += a * unit_vectors.cos_b[j];
-            y += a * unit_vectors.sin_b[j];
-        }
-        else {
-            const double b = scan_range_at(p->prox_angles, p->prox_itemsize, j);
-            x += a * cos(b);
-            y += a * sin(b);
-        }
+        const double b = cached ? 0.0 : scan_range_at(p->prox_angles, p->prox_itemsize, j);
+        x += a * (cached ? unit_vectors.cos_b[j] : cos(b));
+        y += a * (cached ? unit_vectors.sin_b[j] : sin(b));
     }
     return (vec2){-x, -y};
 }

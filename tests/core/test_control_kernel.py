@@ -234,3 +234,17 @@ def test_angle_increments_near_the_tolerance_are_judged_as_the_reference_does(fa
     out = compiled.step(camera, proximity)
     assert_same(out, reference.step_reference(camera, proximity))
     assert (out.fault is None) == (abs(factor - 1.0) < 1e-4)
+
+
+@pytest.mark.parametrize('sensors', [8, 80])
+def test_other_sensor_counts_give_the_reference_step(sensors):
+    """Directions other than the s-bot's 16, and more than the compiled step caches (64)."""
+    rng = np.random.default_rng(sensors)
+    angles = (np.arange(sensors) * (2 * math.pi / sensors)).astype(np.float32)
+    for trial in range(300):
+        camera, _ = random_scene(rng)
+        activations = (rng.uniform(0.0, 1.0, sensors) * (rng.random(sensors) < 0.3))
+        proximity = ProximityReading(angles, activations.astype(np.float32))
+        compiled, reference = controller_pair(random_params(rng), random_state(rng), trial)
+        assert_same(compiled.step(camera, proximity),
+                    reference.step_reference(camera, proximity))
