@@ -64,8 +64,8 @@ def write_trial_bag(path: Path, spec: TrialSpec):
                           'WheelSpeeds'](header=header, step=int(step), left=0.05, right=0.07))
                 bag.write(f'/{name}/status', stamp_ns, m['swarm_interfaces/msg/'
                           'ControllerStatus'](header=header, step=int(step), state=0,
-                                              colour=int(colours[k, i]), input_ok=True,
-                                              fault=''))
+                                              colour=int(colours[k, i]), condition=0,
+                                              input_ok=True, fault=''))
                 count += 3
     return result, count
 

@@ -16,13 +16,11 @@ import argparse
 import math
 import os
 from pathlib import Path
-import re
 import shutil
 import sys
 
 import numpy as np
 
-_STATUS_TOPIC = re.compile(r'^/(sbot_\d+)/status$')
 _STATE_SHORT = ('fwd', 'bwd', 'last', 'not last', 'lost chain', 'lost robots')
 
 
@@ -38,29 +36,6 @@ def frame_indices(count: int, every: int) -> list[int]:
     if indices[-1] != count - 1:
         indices.append(count - 1)
     return indices
-
-
-def read_states(bag, series) -> np.ndarray | None:
-    """(T, N) controller state per SwarmState message from the robots' /status topics
-    (255 where unknown; a step without a status keeps the robot's previous state); None when
-    the bag has no /status topics."""
-    from sbot_core.bag_io import iter_messages, open_bag
-    with open_bag(bag) as reader:
-        topics = sorted({c.topic for c in reader.connections if _STATUS_TOPIC.match(c.topic)})
-    if not topics:
-        return None
-    column = {name: j for j, name in enumerate(series.names)}
-    index = {int(step): i for i, step in enumerate(series.steps)}
-    states = np.full((len(series), series.robot_count), 255, dtype=np.uint8)
-    for topic, _, msg in iter_messages(bag, topics):
-        j = column.get(_STATUS_TOPIC.match(topic).group(1))
-        i = index.get(int(msg.step))
-        if j is not None and i is not None:
-            states[i, j] = msg.state
-    for i in range(1, len(states)):          # forward fill the steps without a status
-        unknown = states[i] == 255
-        states[i, unknown] = states[i - 1, unknown]
-    return states
 
 
 def _title_lines(series, i: int, score, states) -> str:
@@ -122,10 +97,11 @@ def main(args: argparse.Namespace) -> int:
         print('experiment animate: MP4 needs ffmpeg, which is not on PATH here; install it '
               '(e.g. apt-get install ffmpeg) or write a .gif', file=sys.stderr)
         return 2
-    from sbot_core.bag_io import BagError, read_swarm_states
+    from sbot_core.bag_io import BagError, read_statuses, read_swarm_states
     try:
         series = read_swarm_states(args.bag)
-        states = read_states(args.bag, series)
+        found = read_statuses(args.bag, series)
+        states = None if found is None else found[0]
     except BagError as exc:
         print(f'experiment animate: {exc}', file=sys.stderr)
         return 2

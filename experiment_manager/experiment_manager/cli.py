@@ -2,6 +2,7 @@
 
     experiment trial --strategy moving --robots 10 --prey-distance 1.8 --seed 7 --bag bags/t7
     experiment score bags/t7 bags/t8 --json
+    experiment inspect bags/t7 --events --picture t7_timeline.png
     experiment sweep experiment_manager/config/sweeps/goal_search_small.yaml
     experiment plot results/goal_search_small.csv
     experiment replay bags/t7 --rate 10
@@ -141,12 +142,26 @@ def _add_animate(sub) -> None:
                                              fromlist=['main']).main(a))
 
 
+def _add_inspect(sub) -> None:
+    p = sub.add_parser('inspect', help='what a trial did: transitions, fragments, branches',
+                       description="A bag's timeline: every robot's transitions by condition, "
+                       'the chain fragments cut off from the nest, branches and loops.')
+    p.add_argument('bag')
+    p.add_argument('--events', action='store_true', help='list every transition')
+    p.add_argument('--limit', type=int, help='at most this many events and fragments listed')
+    p.add_argument('--picture', help='write the timeline as a PNG here')
+    p.add_argument('--json', action='store_true', help='one JSON object')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.inspect_cmd',
+                                             fromlist=['main']).main(a))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='experiment', description='s-bot chain-formation experiments on ROS 2.',
         epilog=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest='verb', required=True, metavar='VERB')
-    for add in (_add_trial, _add_score, _add_sweep, _add_plot, _add_replay, _add_animate):
+    for add in (_add_trial, _add_score, _add_inspect, _add_sweep, _add_plot, _add_replay,
+                _add_animate):
         add(sub)
     return parser
 

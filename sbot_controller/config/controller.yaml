@@ -19,4 +19,5 @@
     g_ac: 1.0
     g_al: 1.0
     g_merge: 1.0
+    t_orphan: 20.0  # [s] not in the source: a member without its predecessor this long leaves
     sensor_timeout: 1.0  # [s] stop the wheels when no scan arrived for this long

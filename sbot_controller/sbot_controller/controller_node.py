@@ -147,14 +147,14 @@ class ControllerNode(Node):
         wheels.header = scan.header
         led = LedColour(step=scan.step, colour=int(out.colour))
         led.header = scan.header
-        status = self._status(scan.step, scan.header, fault or '')
+        status = self._status(scan.step, scan.header, fault or '', int(out.condition))
         self._answered = (scan.step, wheels, led, status)
         self._publish(wheels, led, status)
 
-    def _status(self, step: int, header, fault: str) -> ControllerStatus:
+    def _status(self, step: int, header, fault: str, condition: int = 0) -> ControllerStatus:
         status = ControllerStatus(step=step, state=int(self._controller.state.state),
                                   colour=int(self._controller.state.colour),
-                                  input_ok=not fault, fault=fault)
+                                  condition=condition, input_ok=not fault, fault=fault)
         status.header = header
         return status
 

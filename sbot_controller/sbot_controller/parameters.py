@@ -30,12 +30,14 @@ DESCRIPTIONS = {
     'g_ac': 'gain of avoid collisions',
     'g_al': 'gain of align (adjust angle, eq. 3.6)',
     'g_merge': 'gain of the merge behaviour (eq. 3.7)',
+    't_orphan': 'a member that has not perceived its predecessor for this long leaves the '
+                'chain [s] (not in the source; README, deviations)',
 }
 
 #: Upper ends of the ranges of the positive distances, times and gains: generous, but they catch
 #: a value given in centimetres where metres are meant.
 UPPER = {'r_sbot': 1.0, 'd_camera': 10.0, 'd_chain': 10.0, 'd_expl': 10.0, 'd_lost': 10.0,
-         'd_merge': 1.0, 'v_max': 2.0, 't_control': 10.0}
+         'd_merge': 1.0, 'v_max': 2.0, 't_control': 10.0, 't_orphan': 3600.0}
 GAIN_UPPER = 100.0
 #: ROS floating-point ranges are closed; this stands in for "> 0".
 TINY = 1e-9

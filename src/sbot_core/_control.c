@@ -26,6 +26,10 @@
 /* states.State */
 enum { FORWARD_EXPLORER, BACKWARD_EXPLORER, CHAIN_MEMBER_LAST, CHAIN_MEMBER_NOT_LAST,
        LOST_CHAIN, LOST_ROBOTS };
+/* states.Condition */
+enum { COND_NONE, COND_JOINED, COND_LEFT, COND_MERGED, COND_CHAIN_SEEN, COND_LOST_CHAIN,
+       COND_LOST_ROBOTS, COND_NEXT_SEEN, COND_NEXT_NOT_SEEN, COND_NEST_SEEN,
+       COND_LINK_LOST };
 /* colours */
 enum { NONE, BLUE, GREEN, RED, WHITE, NEST, PREY, N_COLOURS };
 #define NO_COLOUR (-1)           /* Python's None for prev_colour and joining */
@@ -33,17 +37,21 @@ enum { NONE, BLUE, GREEN, RED, WHITE, NEST, PREY, N_COLOURS };
 static const double TWO_PI = 2.0 * 3.141592653589793;
 static const double PI = 3.141592653589793;
 #define JOIN_MARGIN 0.01         /* controller.JOIN_MARGIN [m] */
+#define SIGHTING_WIDTH 2         /* perception.SIGHTING_WIDTH [bearings] */
+#define FOLD_ANGLE (0.5 * 3.141592653589793)   /* controller.FOLD_ANGLE [rad] */
 
 /* controller.ControllerState, None as NO_COLOUR */
 typedef struct {
-    long state, colour, prev_colour, joining, before_lost;
+    long state, colour, prev_colour, joining, before_lost, unlinked_steps;
 } cstate;
+#define STATE_FIELDS 6
 
 /* params.ControllerParams in the order of controller._packed_params */
 typedef struct {
     double strategy;             /* 0 static, 1 aligning, 2 moving (params.STRATEGIES) */
     double p_expl_to_chain, p_chain_to_expl, r_sbot, d_camera, d_chain, d_expl, d_lost,
            d_merge, v_max, g_ad, g_mp, g_mp_moving, g_ac, g_al, g_merge;
+    double orphan_steps;         /* ControllerParams.orphan_steps: t_orphan [steps] */
 } cparams;
 
 typedef struct { double x, y; } vec2;
@@ -60,6 +68,7 @@ typedef struct {
     object *objects;
     Py_ssize_t n_objects;
     Py_ssize_t nearest[N_COLOURS];   /* index of the nearest object of each colour, or -1 */
+    Py_ssize_t nearest_sighted[N_COLOURS];   /* the same of the sightings (SIGHTING_WIDTH) */
     Py_ssize_t n_members;
     Py_ssize_t first_member;
     const void *prox_angles, *prox_activations;
@@ -104,6 +113,16 @@ closest(const perception *p, long colour)
 
 static int sees(const perception *p, long colour) { return closest(p, colour) != NULL; }
 
+/* perception.Perception.closest_sighted */
+static const object *
+closest_sighted(const perception *p, long colour)
+{
+    if (colour < 0 || colour >= N_COLOURS || p->nearest_sighted[colour] < 0) {
+        return NULL;
+    }
+    return &p->objects[p->nearest_sighted[colour]];
+}
+
 static int
 sees_robot(const perception *p)
 {
@@ -137,6 +156,12 @@ add_object(const scan_run *run, void *context)
     const Py_ssize_t best = p->nearest[run->colour];
     if (best < 0 || run->distance < p->objects[best].distance) {
         p->nearest[run->colour] = i;
+    }
+    if (length >= SIGHTING_WIDTH) {
+        const Py_ssize_t sighted = p->nearest_sighted[run->colour];
+        if (sighted < 0 || run->distance < p->objects[sighted].distance) {
+            p->nearest_sighted[run->colour] = i;
+        }
     }
     if (is_member_colour(run->colour)) {
         if (p->n_members++ == 0) {
@@ -296,28 +321,34 @@ choose_member(const perception *p, int forward)
 /* --- transitions (controller.transition) -------------------------------------------------- */
 
 static cstate
-lost(long explorer_state, const perception *p)
+lost(long explorer_state, const perception *p, int *condition)
 {
-    /* conditions 5, 6 */
-    return (cstate){sees_robot(p) ? LOST_CHAIN : LOST_ROBOTS, WHITE, NO_COLOUR, NO_COLOUR,
-                    explorer_state};
+    const int robot = sees_robot(p);                                /* conditions 5, 6 */
+    *condition = robot ? COND_LOST_CHAIN : COND_LOST_ROBOTS;
+    return (cstate){robot ? LOST_CHAIN : LOST_ROBOTS, WHITE, NO_COLOUR, NO_COLOUR,
+                    explorer_state, 0};
 }
 
 static long
-member_sub_state(long own, const perception *p)
+member_sub_state(long own, const perception *p, int *condition)
 {
-    return sees(p, successor(own)) ? CHAIN_MEMBER_NOT_LAST : CHAIN_MEMBER_LAST;  /* cond. 7, 8 */
+    const int next = sees(p, successor(own));                       /* conditions 7, 8 */
+    *condition = next ? COND_NEXT_SEEN : COND_NEXT_NOT_SEEN;
+    return next ? CHAIN_MEMBER_NOT_LAST : CHAIN_MEMBER_LAST;
 }
 
 static cstate
-explorer_transition(const cstate *s, const perception *p, double u, const cparams *q)
+explorer_transition(const cstate *s, const perception *p, double u, const cparams *q,
+                    int *condition)
 {
     if (p->n_members == 0) {
-        return lost(s->state, p);                                   /* conditions 5, 6 */
+        return lost(s->state, p, condition);                        /* conditions 5, 6 */
     }
     long explorer = s->state;
+    *condition = COND_NONE;
     if (explorer == BACKWARD_EXPLORER && sees(p, NEST)) {
         explorer = FORWARD_EXPLORER;                                /* condition 9 */
+        *condition = COND_NEST_SEEN;
     }
     long joining = s->joining;
     const object *target = NULL;
@@ -327,31 +358,49 @@ explorer_transition(const cstate *s, const perception *p, double u, const cparam
             joining = NO_COLOUR;                                    /* out of sight: abandon */
         }
     }
-    else if (p->n_members == 1 && u < q->p_expl_to_chain) {
+    else if (explorer == FORWARD_EXPLORER && p->n_members == 1 && u < q->p_expl_to_chain) {
         target = &p->objects[p->first_member];                      /* condition 1 */
         joining = target->colour;
     }
     if (target != NULL && target->distance >= q->d_chain) {
-        const long own = successor(target->colour);                 /* _become_member */
-        return (cstate){member_sub_state(own, p), own, target->colour, NO_COLOUR,
-                        FORWARD_EXPLORER};
+        if (p->n_members == 1) {             /* condition 1 still holds: light up */
+            const long own = successor(target->colour);             /* _become_member */
+            int ignored;
+            *condition = COND_JOINED;
+            return (cstate){member_sub_state(own, p, &ignored), own, target->colour,
+                            NO_COLOUR, FORWARD_EXPLORER, 0};
+        }
+        joining = NO_COLOUR;                 /* another member in view: give the join up */
     }
-    return (cstate){explorer, WHITE, NO_COLOUR, joining, FORWARD_EXPLORER};
+    return (cstate){explorer, WHITE, NO_COLOUR, joining, FORWARD_EXPLORER, 0};
 }
 
 /* controller.merge_releases: condition 3 */
 static int
 merge_releases(const cstate *s, const perception *p, const cparams *q)
 {
-    const object *counterpart = closest(p, s->colour);
+    const object *counterpart = closest_sighted(p, s->colour);
     if (counterpart == NULL || counterpart->distance - q->r_sbot >= q->d_merge) {
         return 0;
     }
-    const object *predecessor = closest(p, s->prev_colour);
+    const object *predecessor = closest_sighted(p, s->prev_colour);
     if (predecessor == NULL) {
         return 0;
     }
     return normalise_angle(counterpart->bearing - predecessor->bearing) < 0.0;
+}
+
+/* controller.linked_to_chain: condition 10's count (not in the source) */
+static int
+linked_to_chain(const cstate *s, const perception *p)
+{
+    const object *predecessor = closest_sighted(p, s->prev_colour);
+    if (predecessor == NULL) {
+        return 0;
+    }
+    const object *following = closest_sighted(p, successor(s->colour));
+    return following == NULL ||
+           fabs(normalise_angle(following->bearing - predecessor->bearing)) >= FOLD_ANGLE;
 }
 
 /* controller.only_predecessor_seen: condition 2's perception part */
@@ -370,36 +419,53 @@ only_predecessor_seen(const cstate *s, const perception *p)
 }
 
 static cstate
-member_transition(const cstate *s, const perception *p, double u, const cparams *q)
+member_transition(const cstate *s, const perception *p, double u, const cparams *q,
+                  int *condition)
 {
+    static const cstate released = {BACKWARD_EXPLORER, WHITE, NO_COLOUR, NO_COLOUR,
+                                    FORWARD_EXPLORER, 0};
+    const long unseen = linked_to_chain(s, p) ? 0 : s->unlinked_steps + 1;
     if (!sees(p, PREY)) {
         if (merge_releases(s, p, q)) {
-            return (cstate){BACKWARD_EXPLORER, WHITE, NO_COLOUR, NO_COLOUR,
-                            FORWARD_EXPLORER};                      /* condition 3 */
+            *condition = COND_MERGED;                               /* condition 3 */
+            return released;
         }
         if (only_predecessor_seen(s, p) && u < q->p_chain_to_expl) {
-            return (cstate){BACKWARD_EXPLORER, WHITE, NO_COLOUR, NO_COLOUR,
-                            FORWARD_EXPLORER};                      /* condition 2 */
+            *condition = COND_LEFT;                                 /* condition 2 */
+            return released;
+        }
+        if ((double)unseen >= q->orphan_steps) {
+            *condition = COND_LINK_LOST;                     /* not in the source */
+            return released;
         }
     }
     cstate next = *s;
-    next.state = member_sub_state(s->colour, p);                    /* conditions 7, 8 */
+    next.state = member_sub_state(s->colour, p, condition);         /* conditions 7, 8 */
+    next.unlinked_steps = unseen;
+    if (next.state == s->state) {
+        *condition = COND_NONE;
+    }
     return next;
 }
 
 static cstate
-transition(const cstate *s, const perception *p, double u, const cparams *q)
+transition(const cstate *s, const perception *p, double u, const cparams *q, int *condition)
 {
     if (is_member(s->state)) {
-        return member_transition(s, p, u, q);
+        return member_transition(s, p, u, q, condition);
     }
     if (is_lost(s->state)) {
         if (p->n_members > 0) {                                     /* condition 4 */
-            return (cstate){s->before_lost, WHITE, NO_COLOUR, NO_COLOUR, FORWARD_EXPLORER};
+            *condition = COND_CHAIN_SEEN;
+            return (cstate){s->before_lost, WHITE, NO_COLOUR, NO_COLOUR, FORWARD_EXPLORER, 0};
         }
-        return lost(s->before_lost, p);                             /* conditions 5, 6 */
+        const cstate next = lost(s->before_lost, p, condition);     /* conditions 5, 6 */
+        if (next.state == s->state) {
+            *condition = COND_NONE;
+        }
+        return next;
     }
-    return explorer_transition(s, p, u, q);
+    return explorer_transition(s, p, u, q, condition);
 }
 
 /* --- behaviours of the new state (controller.motion_vector) ------------------------------- */
@@ -614,12 +680,13 @@ proximity_valid(const Py_buffer *angles, const Py_buffer *activations)
 static int
 unpack_state(PyObject *obj, cstate *s)
 {
-    if (!PyTuple_CheckExact(obj) || PyTuple_GET_SIZE(obj) != 5) {
-        PyErr_SetString(PyExc_TypeError, "state: expected a tuple of 5 ints");
+    if (!PyTuple_CheckExact(obj) || PyTuple_GET_SIZE(obj) != STATE_FIELDS) {
+        PyErr_SetString(PyExc_TypeError, "state: expected a tuple of 6 ints");
         return -1;
     }
-    long *fields[5] = {&s->state, &s->colour, &s->prev_colour, &s->joining, &s->before_lost};
-    for (int i = 0; i < 5; i++) {
+    long *fields[STATE_FIELDS] = {&s->state, &s->colour, &s->prev_colour, &s->joining,
+                                  &s->before_lost, &s->unlinked_steps};
+    for (int i = 0; i < STATE_FIELDS; i++) {
         *fields[i] = PyLong_AsLong(PyTuple_GET_ITEM(obj, i));
         if (*fields[i] == -1 && PyErr_Occurred()) {
             return -1;
@@ -632,11 +699,12 @@ unpack_state(PyObject *obj, cstate *s)
 
 /*
  * step(state, ranges, colours, angle_min, angle_increment, range_max, expected_increment,
- *      prox_angles, prox_activations, u, params) -> (state, left, right) or None
+ *      prox_angles, prox_activations, u, params) -> (state, left, right, condition) or None
  *
- * state: controller._packed_state (state, colour, prev_colour, joining, before_lost), -1 for
- * None; the same object comes back when the step leaves it unchanged. params: the 16 float64
- * of controller._packed_params as bytes. u: this step's uniform draw, used only when the step
+ * state: controller.packed_state (state, colour, prev_colour, joining, before_lost,
+ * unlinked_steps), -1 for None; the same object comes back when the step
+ * leaves it unchanged. params: the 17 float64 of controller.packed_params as bytes. condition: the
+ * states.Condition of the step's transition. u: this step's uniform draw, used only when the step
  * is taken. left, right [m/s] already rounded to float32. None: the Python must take this step.
  */
 static PyObject *
@@ -651,7 +719,7 @@ control_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         return NULL;
     }
     if (!PyBytes_CheckExact(args[10]) || PyBytes_GET_SIZE(args[10]) != sizeof(cparams)) {
-        PyErr_SetString(PyExc_TypeError, "params: expected the bytes of 16 float64");
+        PyErr_SetString(PyExc_TypeError, "params: expected the bytes of 17 float64");
         return NULL;
     }
     cparams q;
@@ -694,12 +762,14 @@ control_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
                     .increment = increment};
     for (int c = 0; c < N_COLOURS; c++) {
         p.nearest[c] = -1;
+        p.nearest_sighted[c] = -1;
     }
     if (scan_runs(cols->buf, ranges->buf, (size_t)ranges->itemsize, n, NONE, add_object,
                   &p) == 1) {
         goto decline;                        /* one colour all around: the Python's case */
     }
-    const cstate next = transition(&s, &p, u, &q);
+    int condition = COND_NONE;
+    const cstate next = transition(&s, &p, u, &q, &condition);
     double left, right;
     motor_control(motion_vector(&next, &p, &q), q.v_max, &left, &right);
     PyObject *state_obj;
@@ -707,13 +777,13 @@ control_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         state_obj = Py_NewRef(args[0]);
     }
     else {
-        state_obj = Py_BuildValue("(lllll)", next.state, next.colour, next.prev_colour,
-                                  next.joining, next.before_lost);
+        state_obj = Py_BuildValue("(llllll)", next.state, next.colour, next.prev_colour,
+                                  next.joining, next.before_lost, next.unlinked_steps);
         if (state_obj == NULL) {
             goto done;
         }
     }
-    result = Py_BuildValue("(Ndd)", state_obj, left, right);
+    result = Py_BuildValue("(Nddi)", state_obj, left, right, condition);
     goto done;
 decline:
     result = Py_NewRef(Py_None);
@@ -729,7 +799,8 @@ done:
 
 static PyMethodDef control_methods[] = {
     {"step", (PyCFunction)(void (*)(void))control_step, METH_FASTCALL,
-     "One control step of one robot: (state, left, right), or None for the Python to take."},
+     "One control step of one robot: (state, left, right, condition), or None for the Python "
+     "to take."},
     {NULL, NULL, 0, NULL},
 };
 

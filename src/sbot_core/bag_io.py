@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, fields, is_dataclass
 import math
 import os
 from pathlib import Path
+import re
 import shutil
 import struct
 import time
@@ -713,6 +714,57 @@ def read_swarm_states(bag_path, topic: str = SWARM_STATE_TOPIC) -> SwarmSeries:
         with _translated(path, f'cannot decode {topic}'):
             groups = _decode_objects([typestore.deserialize_cdr(r, SWARM_STATE) for r in raws])
     return _assemble(path, groups, len(raws), log_times, spec)
+
+
+_STATUS_TOPIC = re.compile(r'^/(sbot_\d+)/status$')
+STATUS_TYPE = f'{bag_types.PACKAGE}/msg/ControllerStatus'
+
+
+def read_statuses(bag_path, series: SwarmSeries
+                  ) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """(states, conditions): uint8 (T, N) from the robots' /status topics, aligned with the
+    series' steps and robots; None when the bag has no /status topic.
+
+    A step without a status keeps the robot's previous state (UNKNOWN = 255 before its first)
+    and has condition 0. Conditions are None for a bag recorded before statuses carried one.
+    """
+    path = Path(bag_path)
+    column = {name: j for j, name in enumerate(series.names)}
+    with open_bag(path) as reader:
+        connections = [c for c in reader.connections if _STATUS_TOPIC.match(c.topic)
+                       and c.msgtype == STATUS_TYPE and c.topic[1:-7] in column]
+        if not connections:
+            return None
+        typestore = bag_typestore(reader)
+        index = {int(step): i for i, step in enumerate(series.steps.tolist())}
+        states = np.full((len(series), series.robot_count), 255, dtype=np.uint8)
+        conditions = np.zeros((len(series), series.robot_count), dtype=np.uint8)
+        has_condition = 'condition' in {name for name, _ in typestore.fielddefs[STATUS_TYPE][1]}
+        with _translated(path, 'cannot read the /status topics'):
+            for connection, _, raw in reader.messages(connections=connections):
+                msg = typestore.deserialize_cdr(raw, STATUS_TYPE)
+                i = index.get(int(msg.step))
+                if i is not None:
+                    j = column[connection.topic[1:-7]]
+                    states[i, j] = msg.state
+                    if has_condition:
+                        conditions[i, j] = msg.condition
+    for i in range(1, len(states)):          # forward fill the steps without a status
+        unknown = states[i] == 255
+        states[i, unknown] = states[i - 1, unknown]
+    return states, (conditions if has_condition else None)
+
+
+def read_timeline(bag_path):
+    """A bag's trial as an inspection.Timeline: /sim/swarm_state, and /status if recorded."""
+    from sbot_core.inspection import Timeline
+    series = read_swarm_states(bag_path)
+    found = read_statuses(bag_path, series)
+    states, conditions = (None, None) if found is None else found
+    params = ScoringParams.from_mapping(series.spec)
+    return Timeline(series.steps, series.positions, series.colours, series.names,
+                    tuple(series.nest[0]), states, conditions, params.t_control,
+                    dict(series.spec))
 
 
 def score_series(series: SwarmSeries, params: ScoringParams | None = None,

@@ -29,6 +29,7 @@ class TrialRecord:
     poses: list = field(default_factory=list)      # (N, 3) x, y [m], yaw [rad] per step
     colours: list = field(default_factory=list)    # (N,) uint8 per step
     states: list = field(default_factory=list)     # (N,) controller State per step answered
+    conditions: list = field(default_factory=list)  # (N,) its Condition (states.Condition)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return (np.asarray(self.steps, dtype=np.int64), np.asarray(self.poses),
@@ -102,9 +103,23 @@ def run_headless(spec: TrialSpec, record: bool = False, on_step: StepCallback | 
             world.set_all([out.command for out in outputs])
             if rec is not None:
                 rec.states.append(np.array([int(o.state) for o in outputs], dtype=np.uint8))
+                rec.conditions.append(np.array([int(o.condition) for o in outputs],
+                                               dtype=np.uint8))
             world.step()
     t_steps = k + 1
     score = score_trial(np.arange(t_steps), positions[:t_steps], colours[:t_steps], nest, prey,
                         params=scoring, t_exp=spec.duration, seed=spec.seed,
                         strategy=spec.strategy)
     return HeadlessResult(spec, score, rec, time.perf_counter() - started, nest, prey)
+
+
+def timeline(result: HeadlessResult):
+    """The recorded trial (run_headless(record=True)) as an inspection.Timeline."""
+    from sbot_core.inspection import timeline_from_arrays
+    rec = result.record
+    if rec is None:
+        raise ValueError('the trial was run without record=True')
+    return timeline_from_arrays(rec.steps, rec.poses, rec.colours, states=rec.states,
+                                conditions=rec.conditions, nest=result.nest,
+                                t_control=result.spec.controller_params().t_control,
+                                spec=result.spec.to_dict())

@@ -31,6 +31,10 @@ class ControllerParams:
     g_ac: float = 1.0               # [1] gain, avoid collisions
     g_al: float = 1.0               # [1] gain, align / adjust angle
     g_merge: float = 1.0            # [1] gain, merge
+    #: [s] Not in the source, which is silent on a member that has lost its predecessor for
+    #: good: after this long without perceiving its predecessor colour it leaves the chain
+    #: (condition 10). Longer than a passing explorer hides a predecessor (README, deviations).
+    t_orphan: float = 20.0
 
     def __post_init__(self) -> None:
         validate_controller_params(self)
@@ -41,10 +45,15 @@ class ControllerParams:
     def as_dict(self) -> dict:
         return asdict(self)
 
+    @property
+    def orphan_steps(self) -> int:
+        """t_orphan in control steps (at least one)."""
+        return max(1, round(self.t_orphan / self.t_control))
+
 
 #: Names of ControllerParams fields that are distances or times and must be > 0.
 POSITIVE_CONTROLLER_FIELDS = ('r_sbot', 'd_camera', 'd_chain', 'd_expl', 'd_lost', 'd_merge',
-                              'v_max', 't_control')
+                              'v_max', 't_control', 't_orphan')
 GAIN_FIELDS = ('g_ad', 'g_mp', 'g_mp_moving', 'g_ac', 'g_al', 'g_merge')
 PROBABILITY_FIELDS = ('p_expl_to_chain', 'p_chain_to_expl')
 

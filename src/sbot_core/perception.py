@@ -17,6 +17,8 @@ from sbot_core import _kernels, colours
 from sbot_core.readings import CameraReading, kernel_scan_arrays, ProximityReading
 
 _TWO_PI = 2.0 * math.pi
+#: [bearings] A sighting (Perception.closest_sighted) is an object at least this wide.
+SIGHTING_WIDTH = 2
 
 
 class PerceivedObject(NamedTuple):
@@ -153,14 +155,20 @@ class Perception:
         # each colour seen (the first in scan order on equal distances, what closest() over
         # that colour's objects gives) and the members are found once, here.
         nearest: dict[int, PerceivedObject] = {}
+        nearest_sighted: dict[int, PerceivedObject] = {}
         members: list[PerceivedObject] = []
         for o in self.objects:
             best = nearest.get(o.colour)
             if best is None or o.distance < best.distance:
                 nearest[o.colour] = o
+            if o.width >= SIGHTING_WIDTH:
+                best = nearest_sighted.get(o.colour)
+                if best is None or o.distance < best.distance:
+                    nearest_sighted[o.colour] = o
             if o.colour in colours.MEMBER_COLOURS:
                 members.append(o)
         object.__setattr__(self, '_nearest', nearest)
+        object.__setattr__(self, '_nearest_sighted', nearest_sighted)
         object.__setattr__(self, '_members', members)
 
     def of_colour(self, *wanted: int) -> list[PerceivedObject]:
@@ -178,6 +186,15 @@ class Perception:
 
     def sees(self, colour: int) -> bool:
         return colour in self._nearest
+
+    def closest_sighted(self, colour: int) -> PerceivedObject | None:
+        """The nearest object of a colour at least SIGHTING_WIDTH bearings wide.
+
+        The camera misreads single bearings (its colour noise): a one-bearing object of a
+        colour may be nothing of that colour. The decisions that take a member out of its
+        chain (conditions 3 and 10) go by sightings, so one misread bearing cannot make them.
+        """
+        return self._nearest_sighted.get(colour)
 
     def closest(self, colour: int) -> PerceivedObject | None:
         """The nearest object of a colour; the first in scan order on equal distances."""

@@ -147,9 +147,10 @@ class TrialScore:
             np.array_equal(getattr(self, n), getattr(other, n)) for n in arrays)
 
 
-def _chain_graph(positions: np.ndarray, robot_colours: np.ndarray, nest: np.ndarray,
-                 params: ScoringParams) -> np.ndarray:
-    """Adjacency (T, M, M) of the chain graph, node 0 = nest, node 1 + i = robot i."""
+def chain_graph(positions: np.ndarray, robot_colours: np.ndarray, nest: np.ndarray,
+                params: ScoringParams) -> np.ndarray:
+    """Adjacency (T, M, M) of the chain graph: [t, x, y] is the edge from node x to node y at
+    step t; node 0 = nest, node 1 + i = robot i."""
     t_steps, n_robots = robot_colours.shape
     centres = np.empty((t_steps, n_robots + 1, 2))
     centres[:, 0] = nest
@@ -196,7 +197,7 @@ def _broadcast_point(point, t_steps: int, name: str) -> np.ndarray:
 def _score_block(positions: np.ndarray, robot_colours: np.ndarray, nest: np.ndarray,
                  prey: np.ndarray, prey_valid: np.ndarray, params: ScoringParams):
     """The kernel: adjacency, chains, max_distance, prey_reached and in_chain of T steps."""
-    adjacency = _chain_graph(positions, robot_colours, nest, params)
+    adjacency = chain_graph(positions, robot_colours, nest, params)
     in_chain = _reachable(adjacency)[:, 1:]
     chains = adjacency[:, 0, 1:].sum(axis=1)
     to_nest = positions - nest[:, None, :]

@@ -1,7 +1,8 @@
-"""The six controller states of the complete state model (source 3.4.2.2, Figure 3.6).
+"""The six controller states of the complete state model (source 3.4.2.2, Figure 3.6), and the
+conditions that move a robot between them (Tables 3.1 and 3.2).
 
 The values equal the constants of swarm_interfaces/msg/ControllerStatus.msg, so a status byte
-from a bag converts with State(value).
+from a bag converts with State(value) and its `condition` byte with Condition(value).
 """
 
 from enum import IntEnum
@@ -41,3 +42,22 @@ def is_member(state: int) -> bool:
 def is_lost(state: int) -> bool:
     """Main state lost."""
     return state in (State.LOST_CHAIN, State.LOST_ROBOTS)
+
+
+class Condition(IntEnum):
+    """Why a robot entered its state at a step: the source's conditions 1-9, and one of ours.
+
+    ControllerStatus.condition carries it; NONE when the state did not change.
+    """
+
+    NONE = 0
+    JOINED = 1              # P_expl->chain, exactly one chain-member detected (lit up)
+    LEFT = 2                # P_chain->expl, only the previous chain colour detected
+    MERGED = 3              # a same-colour member nearer than d_merge, clockwise
+    CHAIN_SEEN = 4          # lost: a chain-member detected
+    LOST_CHAIN = 5          # no chain-member, but another robot detected
+    LOST_ROBOTS = 6         # no robot detected
+    NEXT_SEEN = 7           # next chain colour detected: not last
+    NEXT_NOT_SEEN = 8       # next chain colour not detected: last
+    NEST_SEEN = 9           # backward-explorer sees the nest: forward
+    LINK_LOST = 10          # not in the source: no link to the predecessor for t_orphan

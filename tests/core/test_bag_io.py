@@ -73,6 +73,7 @@ def random_messages(rng):
              right=float(np.float32(rng.normal())))),
         ('/sbot_0/status', 'swarm_interfaces/msg/ControllerStatus',
          msg('ControllerStatus', state=int(rng.integers(0, 6)), colour=int(rng.integers(0, 7)),
+             condition=int(rng.integers(0, 11)),
              input_ok=bool(rng.integers(0, 2)), fault='late scan' * int(rng.integers(0, 3)))),
         ('/sbot_0/camera_scan', 'swarm_interfaces/msg/CameraScan',
          msg('CameraScan', angle_min=0.0,

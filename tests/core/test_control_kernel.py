@@ -19,7 +19,7 @@ from sbot_core.controller import Controller, control_step, ControllerState, DRAW
 from sbot_core.params import ControllerParams, STRATEGIES
 from sbot_core.perception import Perception
 from sbot_core.readings import CAMERA_ANGLE_INCREMENT, CameraReading, ProximityReading
-from sbot_core.states import State
+from sbot_core.states import Condition, State
 from sbot_core.trial_spec import TrialSpec
 
 PROX_ANGLES = (np.arange(16) * (2 * math.pi / 16)).astype(np.float32)
@@ -59,7 +59,8 @@ def random_state(rng: np.random.Generator) -> ControllerState:
     if state.is_member:
         colour = int(rng.choice(C.CHAIN_COLOURS))
         prev = int(rng.choice(MEMBER_COLOURS)) if rng.random() < 0.9 else None
-        return ControllerState(state, colour, prev_colour=prev)
+        unseen = int(rng.choice([0, 0, 1, 2, 5, 99]))     # near and far from t_orphan
+        return ControllerState(state, colour, prev_colour=prev, unlinked_steps=unseen)
     if state.is_lost:
         before = State(int(rng.integers(0, 2)))
         return ControllerState(state, explorer_state_before_lost=before)
@@ -75,7 +76,8 @@ def random_params(rng: np.random.Generator) -> ControllerParams:
         d_chain=float(rng.uniform(0.2, 0.45)), d_merge=float(rng.uniform(0.0, 0.1) + 1e-3),
         g_ad=float(rng.uniform(0.0, 6.0)), g_mp=float(rng.uniform(0.0, 2.0)),
         g_ac=float(rng.uniform(0.0, 2.0)), g_al=float(rng.uniform(0.0, 2.0)),
-        g_merge=float(rng.uniform(0.0, 2.0)), g_mp_moving=float(rng.uniform(0.0, 1.0)))
+        g_merge=float(rng.uniform(0.0, 2.0)), g_mp_moving=float(rng.uniform(0.0, 1.0)),
+        t_orphan=float(rng.choice([0.1, 0.3, 0.6, 20.0])))
 
 
 def controller_pair(params: ControllerParams, state: ControllerState, seed: int):
@@ -86,7 +88,7 @@ def controller_pair(params: ControllerParams, state: ControllerState, seed: int)
 
 def assert_same(a, b) -> None:
     assert a.state == b.state and a.colour == b.colour and a.fault == b.fault
-    assert a.step == b.step
+    assert a.step == b.step and a.condition == b.condition and type(a.condition) is Condition
     assert (bits(a.command.left), bits(a.command.right)) == \
         (bits(b.command.left), bits(b.command.right))
 
@@ -95,6 +97,7 @@ def assert_same(a, b) -> None:
 def test_random_scenes_give_the_reference_step_bit_for_bit(dtype):
     rng = np.random.default_rng(20261212)
     transitions = Counter()
+    conditions = Counter()
     for trial in range(3000):
         params = random_params(rng)
         camera, proximity = random_scene(rng, dtype)
@@ -105,11 +108,13 @@ def test_random_scenes_give_the_reference_step_bit_for_bit(dtype):
             assert_same(out, reference.step_reference(camera, proximity))
             assert compiled.state == reference.state
             transitions[(before, out.state)] += 1
+            conditions[out.condition] += 1
             before = out.state
     # The scenes reach every state from every main state (conditions 1-9 all fire).
     reached = {new for _, new in transitions}
     assert reached == set(State)
     assert {old for old, new in transitions if old != new} == set(State)
+    assert set(conditions) == set(Condition)        # and every condition is reported
 
 
 def test_full_ring_and_inside_a_body_take_the_reference_path():
@@ -178,7 +183,7 @@ def test_one_uniform_draw_per_valid_step_from_the_robots_generator():
         if k % 7 == 3:
             assert controller.step(bad, proximity).fault is not None
         out = controller.step(camera, proximity)
-        state, command, colour = control_step(state, Perception.from_readings(
+        state, command, colour, _ = control_step(state, Perception.from_readings(
             camera, proximity), float(draws.random()), params)
         assert (out.state, out.colour) == (state.state, colour)
         assert (bits(out.command.left), bits(out.command.right)) == \

@@ -16,13 +16,13 @@ from sbot_core.behaviours import (
     adjust_angle, adjust_distance, adjust_distance_lost, merge, move_perpendicular,
     weighted_sum)
 from sbot_core.controller import (
-    JOIN_MARGIN, ControllerState, Controller, control_step, merge_releases, motion_vector,
-    transition)
+    JOIN_MARGIN, ControllerState, Controller, control_step, linked_to_chain, merge_releases,
+    motion_vector, transition)
 from sbot_core.motor import motor_control
 from sbot_core.params import ControllerParams
 from sbot_core.perception import Perception
 from sbot_core.readings import CameraReading, ProximityReading, WheelCommand
-from sbot_core.states import State, is_explorer, is_lost, is_member
+from sbot_core.states import Condition, State, is_explorer, is_lost, is_member
 
 from helpers.readings import painted_scan
 
@@ -110,7 +110,7 @@ def test_initial_state_is_a_white_forward_explorer():
 
 def test_condition1_one_member_and_draw_below_p_starts_joining():
     p = perc(at(0, C.BLUE, 0.15))
-    s, cmd, colour = step(ControllerState(), p, u=0.49)
+    s, cmd, colour, _ = step(ControllerState(), p, u=0.49)
     assert s == ControllerState(F, joining=C.BLUE)
     assert colour == C.WHITE                  # still white while positioning
     assert cmd.left < 0 and cmd.right < 0     # backs away from the member ahead
@@ -120,82 +120,104 @@ def test_condition1_one_member_and_draw_below_p_starts_joining():
 def test_condition1_not_when_draw_at_or_above_p():
     p = perc(at(0, C.BLUE, 0.15))
     for u in (0.5, 0.99):
-        s, _, _ = step(ControllerState(), p, u=u)
+        s, _, _, _ = step(ControllerState(), p, u=u)
         assert s == ControllerState(F)
-    s, _, _ = step(ControllerState(), p, u=0.0, p_expl_to_chain=0.0)
+    s, _, _, _ = step(ControllerState(), p, u=0.0, p_expl_to_chain=0.0)
     assert s.joining is None
 
 
 def test_condition1_needs_exactly_one_member():
     p = perc(at(0, C.BLUE, 0.15), at(90, C.GREEN, 0.3))
-    s, _, _ = step(ControllerState(), p, u=0.0)
+    s, _, _, _ = step(ControllerState(), p, u=0.0)
     assert s.joining is None and s.state == F
     p = perc(at(0, C.NEST, 0.15), at(90, C.BLUE, 0.3))
-    s, _, _ = step(ControllerState(), p, u=0.0)
+    s, _, _, _ = step(ControllerState(), p, u=0.0)
     assert s.joining is None
 
 
 def test_condition1_ignores_white_robots_and_prey_in_the_count():
     p = perc(at(0, C.GREEN, 0.2), at(90, C.WHITE, 0.1), at(200, C.PREY, 0.4))
-    s, _, _ = step(ControllerState(), p, u=0.0)
+    s, _, _, _ = step(ControllerState(), p, u=0.0)
     assert s.joining == C.GREEN
 
 
 def test_shadowed_member_changes_the_member_count():
     # Nest ahead and a BLUE member to the left: two members, no aggregation.
     seen = (at(0, C.NEST, 0.2, 31), at(90, C.BLUE, 0.4, 9))
-    s, _, _ = step(ControllerState(), perc(*seen), u=0.0)
+    s, _, _, _ = step(ControllerState(), perc(*seen), u=0.0)
     assert s.joining is None
     # An explorer between this robot and the BLUE member hides it: only WHITE is seen there,
     # so exactly one member (the nest) is perceived and condition 1 may fire.
     shadowed = seen + (at(90, C.WHITE, 0.15, 25),)
     p = perc(*shadowed)
     assert [o.colour for o in p.members()] == [C.NEST]
-    s, _, _ = step(ControllerState(), p, u=0.0)
+    s, _, _, _ = step(ControllerState(), p, u=0.0)
     assert s.joining == C.NEST
 
 
 def test_joining_completes_at_d_chain_with_successor_colour():
     joining = ControllerState(F, joining=C.BLUE)
-    s, cmd, colour = step(joining, perc(at(0, C.BLUE, 0.39)))
+    s, cmd, colour, _ = step(joining, perc(at(0, C.BLUE, 0.39)))
     assert s == joining                       # not there yet
-    s, cmd, colour = step(joining, perc(at(0, C.BLUE, 0.40)))
+    s, cmd, colour, condition = step(joining, perc(at(0, C.BLUE, 0.40)))
     assert s == ControllerState(LAST, C.GREEN, prev_colour=C.BLUE)
-    assert colour == C.GREEN
-    # Already sees the colour after its own: not last (condition 7).
-    s, _, _ = step(joining, perc(at(0, C.BLUE, 0.45), at(180, C.RED, 0.3)))
-    assert s == ControllerState(NOT_LAST, C.GREEN, prev_colour=C.BLUE)
+    assert colour == C.GREEN and condition == Condition.JOINED
+
+
+@pytest.mark.parametrize('other', [at(180, C.RED, 0.3), at(180, C.GREEN, 0.3),
+                                   at(180, C.NEST, 0.45), at(90, C.BLUE, 0.47)])
+def test_joining_in_position_gives_up_unless_exactly_one_member_is_seen(other):
+    """Condition 1 still has to hold when the explorer connects (3.4.2.1, 3.4.3.2): with a
+    second member in view it would make a loop, a branch or a merge; it stays an explorer."""
+    joining = ControllerState(F, joining=C.BLUE)
+    s, _, colour, condition = step(joining, perc(at(0, C.BLUE, 0.45), other), u=0.0)
+    assert s == ControllerState(F) and colour == C.WHITE and condition == Condition.NONE
+    # Short of d_chain the second member does not matter yet: it keeps positioning.
+    s, _, _, _ = step(joining, perc(at(0, C.BLUE, 0.3), other), u=0.0)
+    assert s == joining
+
+
+def test_condition1_is_a_forward_explorers():
+    """A backward-explorer has just left a chain: it does not re-join the member it left
+    (source 4.2.2: 'a forward-explorer immediately aggregates'), whatever the draw."""
+    for seen in ((at(0, C.BLUE, 0.15),), (at(0, C.RED, 0.45),)):
+        s, _, _, _ = step(ControllerState(BW), perc(*seen), u=0.0, p_expl_to_chain=1.0)
+        assert s == ControllerState(BW)
+    # Once it has seen the nest (condition 9) it is forward again, and may aggregate there.
+    s, _, _, condition = step(ControllerState(BW), perc(at(0, C.NEST, 0.2)), u=0.0,
+                              p_expl_to_chain=1.0)
+    assert s == ControllerState(F, joining=C.NEST) and condition == Condition.NEST_SEEN
 
 
 @pytest.mark.parametrize('target, own', [(C.NEST, C.BLUE), (C.BLUE, C.GREEN),
                                          (C.GREEN, C.RED), (C.RED, C.BLUE)])
 def test_member_takes_successor_colour_and_remembers_predecessor(target, own):
-    s, _, colour = step(ControllerState(BW, joining=target), perc(at(10, target, 0.42)))
+    s, _, colour, _ = step(ControllerState(F, joining=target), perc(at(10, target, 0.42)))
     assert (s.state, s.colour, s.prev_colour, colour) == (LAST, own, target, own)
 
 
 def test_condition1_far_member_joins_at_once():
-    s, _, _ = step(ControllerState(), perc(at(0, C.NEST, 0.45)), u=0.1)
+    s, _, _, _ = step(ControllerState(), perc(at(0, C.NEST, 0.45)), u=0.1)
     assert s == ControllerState(LAST, C.BLUE, prev_colour=C.NEST)
 
 
 def test_joining_abandoned_when_target_not_perceived():
-    s, _, _ = step(ControllerState(F, joining=C.BLUE), perc(at(0, C.GREEN, 0.2)), u=0.99)
+    s, _, _, _ = step(ControllerState(F, joining=C.BLUE), perc(at(0, C.GREEN, 0.2)), u=0.99)
     assert s == ControllerState(F)
     # The same step does not start a new joining (one probabilistic event per step at most).
-    s, _, _ = step(ControllerState(F, joining=C.BLUE), perc(at(0, C.GREEN, 0.2)), u=0.0)
+    s, _, _, _ = step(ControllerState(F, joining=C.BLUE), perc(at(0, C.GREEN, 0.2)), u=0.0)
     assert s.joining is None
 
 
 def test_joining_keeps_going_when_other_members_appear():
-    s, _, _ = step(ControllerState(F, joining=C.BLUE),
-                   perc(at(0, C.BLUE, 0.2), at(180, C.NEST, 0.3)))
+    s, _, _, _ = step(ControllerState(F, joining=C.BLUE),
+                      perc(at(0, C.BLUE, 0.2), at(180, C.NEST, 0.3)))
     assert s == ControllerState(F, joining=C.BLUE)
 
 
 def test_joining_vector_backs_away_to_d_chain():
     p = perc(at(90, C.GREEN, 0.2), prox={0: 0.5})
-    s = ControllerState(BW, joining=C.GREEN)
+    s = ControllerState(F, joining=C.GREEN)
     par = params()
     expected = weighted_sum(
         (5.0, adjust_distance(0.2, math.pi / 2, par.d_chain + JOIN_MARGIN, par.d_camera)),
@@ -207,41 +229,75 @@ def test_joining_vector_backs_away_to_d_chain():
 # --- condition 2 ---------------------------------------------------------------------------
 
 def test_condition2_only_predecessor_seen_releases():
-    s, _, colour = step(member(C.GREEN, C.BLUE), perc(at(0, C.BLUE, 0.4)), u=0.49)
+    s, _, colour, _ = step(member(C.GREEN, C.BLUE), perc(at(0, C.BLUE, 0.4)), u=0.49)
     assert s == ControllerState(BW) and colour == C.WHITE
     # The nest is neither a robot nor the prey, so it does not prevent leaving.
-    s, _, _ = step(member(C.BLUE, C.NEST), perc(at(0, C.NEST, 0.4)), u=0.49)
+    s, _, _, _ = step(member(C.BLUE, C.NEST), perc(at(0, C.NEST, 0.4)), u=0.49)
     assert s.state == BW
-    s, _, _ = step(member(C.GREEN, C.BLUE), perc(at(0, C.BLUE, 0.4), at(90, C.NEST, 0.45)),
-                   u=0.49)
+    s, _, _, _ = step(member(C.GREEN, C.BLUE), perc(at(0, C.BLUE, 0.4), at(90, C.NEST, 0.45)),
+                      u=0.49)
     assert s.state == BW
 
 
 def test_condition2_not_when_draw_at_or_above_p():
-    s, _, _ = step(member(C.GREEN, C.BLUE), perc(at(0, C.BLUE, 0.4)), u=0.5)
+    s, _, _, _ = step(member(C.GREEN, C.BLUE), perc(at(0, C.BLUE, 0.4)), u=0.5)
     assert s == member(C.GREEN, C.BLUE)
 
 
 @pytest.mark.parametrize('other', [C.RED, C.WHITE, C.PREY, C.GREEN])
 def test_condition2_blocked_by_any_other_robot_or_the_prey(other):
     # GREEN member after BLUE: successor RED, an explorer, the prey, or another GREEN.
-    s, _, _ = step(member(C.GREEN, C.BLUE),
-                   perc(at(0, C.BLUE, 0.4), at(180, other, 0.45)), u=0.0)
+    s, _, _, _ = step(member(C.GREEN, C.BLUE),
+                      perc(at(0, C.BLUE, 0.4), at(180, other, 0.45)), u=0.0)
     assert s.state.is_member and s.colour == C.GREEN
 
 
 def test_condition2_blocked_by_a_robot_of_the_other_chain_colour():
     # BLUE member after the nest sees a RED robot (another chain's member).
-    s, _, _ = step(member(C.BLUE, C.NEST), perc(at(0, C.NEST, 0.4), at(180, C.RED, 0.45)),
-                   u=0.0)
+    s, _, _, _ = step(member(C.BLUE, C.NEST), perc(at(0, C.NEST, 0.4), at(180, C.RED, 0.45)),
+                      u=0.0)
     assert s.state == LAST
 
 
 def test_condition2_needs_the_predecessor():
-    s, _, _ = step(member(C.GREEN, C.BLUE), perc(), u=0.0)
-    assert s == member(C.GREEN, C.BLUE)
-    s, _, _ = step(member(C.GREEN, C.BLUE), perc(at(0, C.NEST, 0.3)), u=0.0)
-    assert s == member(C.GREEN, C.BLUE)
+    unseen_once = replace(member(C.GREEN, C.BLUE), unlinked_steps=1)
+    s, _, _, _ = step(member(C.GREEN, C.BLUE), perc(), u=0.0)
+    assert s == unseen_once
+    s, _, _, _ = step(member(C.GREEN, C.BLUE), perc(at(0, C.NEST, 0.3)), u=0.0)
+    assert s == unseen_once
+
+
+def test_member_that_has_lost_its_predecessor_for_t_orphan_leaves():
+    """Not in the source (README, deviations): t_orphan without a sighting of the predecessor
+    colour, and the member leaves as a backward-explorer (condition 10). A sighting is at
+    least two bearings wide (one misread bearing can show any colour); a member that sees the
+    prey stays."""
+    par = params(t_orphan=0.5)                    # 5 steps
+    assert par.orphan_steps == 5
+    nothing, predecessor = perc(at(0, C.WHITE, 0.2)), perc(at(0, C.BLUE, 0.4, width=2))
+    glimpse = perc(at(0, C.WHITE, 0.2, width=11), at(5, C.BLUE, 0.2, width=1))
+    s = member(C.GREEN, C.BLUE)
+    for k in range(1, 5):
+        s, _, _, condition = control_step(s, nothing if k % 2 else glimpse, 0.99, par)
+        assert s.state == LAST and s.unlinked_steps == k and condition == Condition.NONE
+    seen, _, _, _ = control_step(s, predecessor, 0.99, par)
+    assert seen == member(C.GREEN, C.BLUE)
+    with_prey, _, _, _ = control_step(s, perc(at(0, C.PREY, 0.3)), 0.0, par)
+    assert with_prey.state == LAST and with_prey.unlinked_steps == 5
+    s, _, colour, condition = control_step(s, glimpse, 0.99, par)
+    assert s == ControllerState(BW) and colour == C.WHITE
+    assert condition == Condition.LINK_LOST
+
+
+@pytest.mark.parametrize('next_at, linked', [(180, True), (100, True), (260, True), (60, False),
+                                             (300, False), (0, False)])
+def test_a_chain_folded_back_at_a_member_is_no_link(next_at, linked):
+    """A next member in view within a right angle of the previous one: the chain has closed
+    on itself (a ring cut off from the nest), which counts towards condition 10."""
+    s = member(C.GREEN, C.BLUE, NOT_LAST)
+    new, _, _, _ = step(s, perc(at(0, C.BLUE, 0.3), at(next_at, C.RED, 0.3)))
+    assert new.unlinked_steps == (0 if linked else 1)
+    assert linked_to_chain(s, perc(at(0, C.BLUE, 0.3), at(next_at, C.RED, 0.3))) == linked
 
 
 def test_member_seeing_prey_never_leaves():
@@ -249,7 +305,7 @@ def test_member_seeing_prey_never_leaves():
     for runs in [(at(0, C.BLUE, 0.4), at(200, C.PREY, 0.4)),
                  (at(0, C.BLUE, 0.4), at(200, C.PREY, 0.4), close_twin),
                  (at(0, C.BLUE, 0.4), at(200, C.PREY, 0.4), at(270, C.GREEN, 0.069))]:
-        s, _, _ = step(member(C.GREEN, C.BLUE), perc(*runs), u=0.0, p_chain_to_expl=1.0)
+        s, _, _, _ = step(member(C.GREEN, C.BLUE), perc(*runs), u=0.0, p_chain_to_expl=1.0)
         assert s.state == LAST and s.colour == C.GREEN
 
 
@@ -276,7 +332,7 @@ def test_condition3_exactly_the_clockwise_one_releases(phi, strategy):
         viewer = (*me, float(rng.uniform(-math.pi, math.pi)))
         p = Perception.from_readings(ray_cast(viewer, [NEST_BODY, (*other, 0.059, C.BLUE)]),
                                      proximity())
-        s, _, _ = step(member(C.BLUE, C.NEST), p, u=0.99, strategy=strategy)
+        s, _, _, _ = step(member(C.BLUE, C.NEST), p, u=0.99, strategy=strategy)
         released[name] = s.state == BW
     # Seen from b, turning from the nest to a is a negative (clockwise) turn; seen from a,
     # turning from the nest to b is positive. So b releases, a stays.
@@ -302,8 +358,23 @@ def test_condition3_needs_gap_below_d_merge_and_a_predecessor():
     assert not merge_releases(s, perc(at(0, C.BLUE, 0.4), at(330, C.GREEN, 0.059 + 0.03)), par)
     assert not merge_releases(s, perc(at(330, C.GREEN, 0.06)), par)
     # No predecessor perceived: no reference, no release - also through control_step.
-    s2, _, _ = step(s, perc(at(330, C.GREEN, 0.06)), u=0.99)
+    s2, _, _, _ = step(s, perc(at(330, C.GREEN, 0.06)), u=0.99)
     assert s2.state == LAST
+
+
+def test_condition3_not_for_one_misread_bearing_of_a_touching_robot():
+    """An explorer touching a member, one of its bearings misread as the member's own colour
+    (the camera's colour noise), is no counterpart: condition 3 goes by sightings at least
+    two bearings wide, the width of no real s-bot within d_merge."""
+    par = params()
+    s = member(C.GREEN, C.BLUE)
+    touching = at(330, C.WHITE, 0.065, 41)
+    misread = (330, 1, C.GREEN, 0.065)                   # one bearing inside the white run
+    assert not merge_releases(s, perc(at(0, C.BLUE, 0.4), touching, misread), par)
+    new, _, _, _ = step(s, perc(at(0, C.BLUE, 0.4), touching, misread), u=0.99)
+    assert new.state == LAST
+    # Two bearings are a sighting: the same member then does release.
+    assert merge_releases(s, perc(at(0, C.BLUE, 0.4), touching, (330, 2, C.GREEN, 0.065)), par)
 
 
 def test_condition3_wider_pair_does_not_release():
@@ -311,7 +382,7 @@ def test_condition3_wider_pair_does_not_release():
     for me, other in ((a, b), (b, a)):
         p = Perception.from_readings(ray_cast((*me, 0.0), [NEST_BODY, (*other, 0.059, C.BLUE)]),
                                      proximity())
-        s, _, _ = step(member(C.BLUE, C.NEST), p, u=0.0)
+        s, _, _, _ = step(member(C.BLUE, C.NEST), p, u=0.0)
         assert s.state == LAST
 
 
@@ -319,48 +390,49 @@ def test_condition3_wider_pair_does_not_release():
 
 @pytest.mark.parametrize('explorer', [F, BW])
 def test_condition5_no_member_but_robot_is_lost_chain(explorer):
-    s, _, colour = step(ControllerState(explorer), perc(at(45, C.WHITE, 0.2)))
+    s, _, colour, _ = step(ControllerState(explorer), perc(at(45, C.WHITE, 0.2)))
     assert s == ControllerState(LOST_CHAIN, explorer_state_before_lost=explorer)
     assert colour == C.WHITE
 
 
 @pytest.mark.parametrize('explorer', [F, BW])
 def test_condition6_nothing_seen_is_lost_robots(explorer):
-    s, cmd, _ = step(ControllerState(explorer, joining=C.RED), perc(prox={3: 0.9}))
+    s, cmd, _, _ = step(ControllerState(explorer, joining=C.RED), perc(prox={3: 0.9}))
     assert s == ControllerState(LOST_ROBOTS, explorer_state_before_lost=explorer)
     assert cmd == WheelCommand.stop()         # no movement at all, not even avoidance
-    s, _, _ = step(ControllerState(explorer), perc(at(0, C.PREY, 0.3)))
+    s, _, _, _ = step(ControllerState(explorer), perc(at(0, C.PREY, 0.3)))
     assert s.state == LOST_ROBOTS             # the prey is not a robot
 
 
 def test_lost_substates_follow_perception():
     lost_chain = ControllerState(LOST_CHAIN, explorer_state_before_lost=BW)
-    s, _, _ = step(lost_chain, perc())
+    s, _, _, _ = step(lost_chain, perc())
     assert s == ControllerState(LOST_ROBOTS, explorer_state_before_lost=BW)   # condition 6
-    s, _, _ = step(s, perc(at(0, C.WHITE, 0.3)))
+    s, _, _, _ = step(s, perc(at(0, C.WHITE, 0.3)))
     assert s == lost_chain                                                    # condition 5
 
 
 @pytest.mark.parametrize('explorer', [F, BW])
 @pytest.mark.parametrize('lost', [LOST_CHAIN, LOST_ROBOTS])
 def test_condition4_member_seen_returns_to_previous_explorer_state(explorer, lost):
-    s, _, colour = step(ControllerState(lost, explorer_state_before_lost=explorer),
-                        perc(at(0, C.GREEN, 0.3), at(90, C.WHITE, 0.2)))
+    s, _, colour, _ = step(ControllerState(lost, explorer_state_before_lost=explorer),
+                           perc(at(0, C.GREEN, 0.3), at(90, C.WHITE, 0.2)))
     assert s == ControllerState(explorer) and colour == C.WHITE
 
 
 def test_condition4_then_condition9_next_step():
-    s, _, _ = step(ControllerState(LOST_ROBOTS, explorer_state_before_lost=BW),
-                   perc(at(0, C.NEST, 0.3)))
+    s, _, _, _ = step(ControllerState(LOST_ROBOTS, explorer_state_before_lost=BW),
+                      perc(at(0, C.NEST, 0.3)))
     assert s.state == BW
-    s, _, _ = step(s, perc(at(0, C.NEST, 0.3)))
+    s, _, _, _ = step(s, perc(at(0, C.NEST, 0.3)))
     assert s.state == F
 
 
 def test_members_never_get_lost():
     for sub in (LAST, NOT_LAST):
-        s, cmd, colour = step(member(C.RED, C.GREEN, sub), perc())
-        assert s == member(C.RED, C.GREEN, LAST) and colour == C.RED
+        s, cmd, colour, _ = step(member(C.RED, C.GREEN, sub), perc())
+        assert s == replace(member(C.RED, C.GREEN, LAST), unlinked_steps=1)
+        assert colour == C.RED
         assert cmd == WheelCommand.stop()      # no predecessor: remain still
 
 
@@ -372,28 +444,28 @@ def test_lost_chain_vector_is_eq_3_12_plus_avoidance():
     assert f_ad == pytest.approx((0.4, -0.1), abs=1e-6)
     expected = weighted_sum((5.0, f_ad), (1.0, (0.4, 0.0)))   # sensor 8 is behind: push ahead
     assert motion_vector(s, p, par) == pytest.approx(expected, abs=1e-6)
-    _, cmd, _ = step(s, p)
+    _, cmd, _, _ = step(s, p)
     assert cmd == motor_control(motion_vector(s, p, par), par.v_max)
 
 
 # --- conditions 7, 8, 9 --------------------------------------------------------------------
 
 def test_condition7_and_8_next_colour_decides_last():
-    s, _, _ = step(member(C.GREEN, C.BLUE, LAST), perc(at(0, C.BLUE, 0.4), at(180, C.RED, 0.4)))
+    s, _, _, _ = step(member(C.GREEN, C.BLUE, LAST), perc(at(0, C.BLUE, 0.4), at(180, C.RED, 0.4)))
     assert s == member(C.GREEN, C.BLUE, NOT_LAST)                   # condition 7
-    s, _, _ = step(s, perc(at(0, C.BLUE, 0.4), at(180, C.WHITE, 0.4)))
+    s, _, _, _ = step(s, perc(at(0, C.BLUE, 0.4), at(180, C.WHITE, 0.4)))
     assert s == member(C.GREEN, C.BLUE, LAST)                       # condition 8
     # The predecessor's colour is not "next", even when it cycles back (RED -> BLUE).
-    s, _, _ = step(member(C.BLUE, C.RED), perc(at(0, C.RED, 0.4), at(180, C.GREEN, 0.4)))
+    s, _, _, _ = step(member(C.BLUE, C.RED), perc(at(0, C.RED, 0.4), at(180, C.GREEN, 0.4)))
     assert s.state == NOT_LAST
 
 
 def test_condition9_backward_explorer_seeing_nest_turns_forward():
-    s, _, _ = step(ControllerState(BW), perc(at(0, C.NEST, 0.3), at(90, C.BLUE, 0.2)))
+    s, _, _, _ = step(ControllerState(BW), perc(at(0, C.NEST, 0.3), at(90, C.BLUE, 0.2)))
     assert s == ControllerState(F)
-    s, _, _ = step(ControllerState(BW), perc(at(0, C.GREEN, 0.3), at(90, C.BLUE, 0.2)))
+    s, _, _, _ = step(ControllerState(BW), perc(at(0, C.GREEN, 0.3), at(90, C.BLUE, 0.2)))
     assert s == ControllerState(BW)
-    s, _, _ = step(ControllerState(F), perc(at(0, C.NEST, 0.3), at(90, C.BLUE, 0.2)))
+    s, _, _, _ = step(ControllerState(F), perc(at(0, C.NEST, 0.3), at(90, C.BLUE, 0.2)))
     assert s == ControllerState(F)
 
 
@@ -421,7 +493,7 @@ def test_forward_and_backward_explorers_refer_to_different_members():
 def test_static_members_never_move():
     p = perc(at(180, C.BLUE, 0.2), at(90, C.GREEN, 0.3), at(0, C.RED, 0.3), prox={4: 1.0})
     for sub in (LAST, NOT_LAST):
-        s, cmd, _ = step(member(C.GREEN, C.BLUE, sub), p, strategy='static')
+        s, cmd, _, _ = step(member(C.GREEN, C.BLUE, sub), p, strategy='static')
         assert cmd == WheelCommand.stop()
         assert motion_vector(s, p, params(strategy='static')) == (0.0, 0.0)
 
@@ -458,7 +530,7 @@ def test_moving_last_member_vector_eq_3_10():
 @pytest.mark.parametrize('strategy', ['aligning', 'moving'])
 def test_not_last_member_vector_eq_3_9_and_3_11(strategy):
     p = perc(*ALIGN_RUNS, at(270, C.RED, 0.35), prox={4: 0.5})   # next RED to the right
-    s, _, _ = step(member(C.GREEN, C.BLUE, LAST), p, strategy=strategy)
+    s, _, _, _ = step(member(C.GREEN, C.BLUE, LAST), p, strategy=strategy)
     assert s.state == NOT_LAST
     f_al = adjust_angle(math.pi, -math.pi / 2)               # (-1, -1)
     expected = weighted_sum((1, F_AD), (1, F_ME), (1, F_AC), (1, f_al))
@@ -477,7 +549,7 @@ def test_member_uses_the_closest_predecessor_and_no_merge_term_without_twin():
 def test_member_without_predecessor_remains_still():
     p = perc(at(0, C.RED, 0.3), at(90, C.GREEN, 0.1), prox={0: 1.0})
     for strategy in ('aligning', 'moving'):
-        _, cmd, _ = step(member(C.GREEN, C.BLUE, NOT_LAST), p, strategy=strategy)
+        _, cmd, _, _ = step(member(C.GREEN, C.BLUE, NOT_LAST), p, strategy=strategy)
         assert cmd == WheelCommand.stop()
 
 
@@ -485,10 +557,10 @@ def test_command_is_motor_control_of_the_vector():
     p = perc(*ALIGN_RUNS, prox={4: 0.5})
     s = member(C.GREEN, C.BLUE, LAST)
     par = params(strategy='moving')
-    new, cmd, colour = control_step(s, p, 0.99, par)
+    new, cmd, colour, _ = control_step(s, p, 0.99, par)
     assert cmd == motor_control(motion_vector(new, p, par), par.v_max)
     assert colour == C.GREEN
-    assert transition(s, p, 0.99, par) == new
+    assert transition(s, p, 0.99, par) == (new, Condition.NONE)
 
 
 # --- the stateful wrapper: determinism and bad input -----------------------------------------
@@ -522,8 +594,8 @@ def test_exactly_one_draw_per_valid_step():
     state = ControllerState()
     for k in range(300):
         cam, prox = _random_readings(np.random.default_rng(1000 + k))
-        state, cmd, colour = control_step(state, Perception.from_readings(cam, prox),
-                                          float(rng.random()), par)
+        state, cmd, colour, _ = control_step(state, Perception.from_readings(cam, prox),
+                                             float(rng.random()), par)
         out = ctl.step(cam, prox)
         assert (out.command, out.colour, out.state) == (cmd, colour, state.state)
         assert ctl.state == state

@@ -7,10 +7,10 @@ from pathlib import Path
 from PIL import Image
 import pytest
 
-from experiment_manager.animate_cmd import frame_indices, read_states
+from experiment_manager.animate_cmd import frame_indices
 from experiment_manager.cli import main as experiment
 from sbot_core import bag_types
-from sbot_core.bag_io import BagRecorder, read_swarm_states
+from sbot_core.bag_io import BagRecorder, read_statuses, read_swarm_states
 from sbot_core.colours import BLUE, GREEN, WHITE
 
 TS = bag_types.swarm_typestore()
@@ -49,7 +49,7 @@ def write_bag(path: Path, with_status: bool = True) -> Path:
                     state = (2 if i == 1 or k < 30 else 3) if c != WHITE else 0
                     bag.write(f'/sbot_{i}/status', t, T['swarm_interfaces/msg/ControllerStatus'](
                         header=header(stamp=_time(t), frame_id=''), step=k, state=state,
-                        colour=c, input_ok=True, fault=''))
+                        colour=c, condition=0, input_ok=True, fault=''))
     return path
 
 
@@ -63,13 +63,14 @@ def test_frame_indices_include_the_last_step():
 def test_states_come_from_the_status_topics_forward_filled(tmp_path):
     bag = write_bag(tmp_path / 'b')
     series = read_swarm_states(bag)
-    states = read_states(bag, series)
+    states, conditions = read_statuses(bag, series)
+    assert conditions.shape == (STEPS, 3) and not conditions.any()
     assert states.shape == (STEPS, 3)
     assert states[9].tolist() == [0, 0, 0]         # all forward explorers
     assert states[11].tolist() == [2, 0, 0]        # step 11 has no status: step 10's
     assert states[52].tolist() == [3, 2, 0]        # not last, last, explorer
-    assert read_states(write_bag(tmp_path / 'plain', with_status=False),
-                       read_swarm_states(tmp_path / 'plain')) is None
+    assert read_statuses(write_bag(tmp_path / 'plain', with_status=False),
+                         read_swarm_states(tmp_path / 'plain')) is None
 
 
 def test_animate_writes_a_gif_with_the_right_frame_count(tmp_path, capsys):

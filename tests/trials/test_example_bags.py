@@ -15,8 +15,8 @@ EXAMPLES = REPO / 'bags' / 'examples'
 def test_success_bag():
     score = score_bag(EXAMPLES / 'goal_search_success')
     assert score.success is True
-    assert score.completion_time == pytest.approx(35.4)
-    assert score.chains == 3
+    assert score.completion_time == pytest.approx(36.0)
+    assert score.chains == 4
     assert score.robots == 10 and score.strategy == 'moving' and score.seed == 2
 
 
@@ -24,8 +24,8 @@ def test_failure_bag():
     score = score_bag(EXAMPLES / 'goal_search_failure')
     assert score.success is False
     assert score.completion_time == pytest.approx(40.0)
-    assert score.chains == 3
-    assert score.max_distance == pytest.approx(0.9862, abs=1e-4)
+    assert score.chains == 4
+    assert score.max_distance == pytest.approx(1.3728, abs=1e-4)
 
 
 def test_example_bags_are_self_describing():

@@ -4,18 +4,19 @@ rosbag2_bagfile_information:
   custom_data:
     trial_spec: "strategy: moving\np_expl_to_chain: 0.05\np_chain_to_expl: 0.01\n\
       robots: 10\nprey_distance: 1.8\nduration: 40.0\nseed: 0\ncamera_range_noise:
-      0.02\ncamera_colour_noise: 0.002\nproximity_noise: 0.01\nlockstep: true\nstop_on_success:
-      false\nsingle_process: false\nrecord_sensors: false\nreal_time_factor: 1.0\n"
+      0.02\ncamera_colour_noise: 0.002\nproximity_noise: 0.01\nr_init: 0.5\nlockstep:
+      true\nstop_on_success: false\nsingle_process: false\nrecord_sensors: false\n\
+      real_time_factor: 1.0\n"
   duration:
     nanoseconds: 40000000000
   files:
   - duration:
       nanoseconds: 40000000000
-    message_count: 12745
+    message_count: 12802
     path: goal_search_failure.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 12745
+  message_count: 12802
   relative_file_paths:
   - goal_search_failure.mcap
   ros_distro: rosbags
@@ -70,7 +71,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_1/led
@@ -94,8 +95,8 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 381
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 400
     topic_metadata:
       name: /sbot_2/led
       offered_qos_profiles: []
@@ -103,7 +104,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 381
+  - message_count: 400
     topic_metadata:
       name: /sbot_2/wheel_speeds
       offered_qos_profiles: []
@@ -111,14 +112,14 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 381
+  - message_count: 400
     topic_metadata:
       name: /sbot_2/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_3/led
@@ -142,7 +143,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_4/led
@@ -166,7 +167,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_5/led
@@ -190,7 +191,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_6/led
@@ -214,7 +215,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_7/led
@@ -238,7 +239,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_8/led
@@ -262,7 +263,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   - message_count: 400
     topic_metadata:
       name: /sbot_9/led
@@ -286,5 +287,5 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   version: 9

@@ -8,6 +8,7 @@ seed: 0
 camera_range_noise: 0.02
 camera_colour_noise: 0.002
 proximity_noise: 0.01
+r_init: 0.5
 lockstep: true
 stop_on_success: false
 single_process: false

@@ -3,19 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data:
     trial_spec: "strategy: moving\np_expl_to_chain: 0.05\np_chain_to_expl: 0.01\n\
-      robots: 10\nprey_distance: 1.8\nduration: 200.0\nseed: 2\ncamera_range_noise:
-      0.02\ncamera_colour_noise: 0.002\nproximity_noise: 0.01\nlockstep: true\nstop_on_success:
-      true\nsingle_process: false\nrecord_sensors: false\nreal_time_factor: 1.0\n"
+      robots: 10\nprey_distance: 1.8\nduration: 1000.0\nseed: 2\ncamera_range_noise:
+      0.02\ncamera_colour_noise: 0.002\nproximity_noise: 0.01\nr_init: 0.5\nlockstep:
+      true\nstop_on_success: true\nsingle_process: false\nrecord_sensors: false\n\
+      real_time_factor: 1.0\n"
   duration:
-    nanoseconds: 35400000000
+    nanoseconds: 36000000000
   files:
   - duration:
-      nanoseconds: 35400000000
-    message_count: 11339
+      nanoseconds: 36000000000
+    message_count: 11522
     path: goal_search_success.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 11339
+  message_count: 11522
   relative_file_paths:
   - goal_search_success.mcap
   ros_distro: rosbags
@@ -23,7 +24,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 355
+  - message_count: 361
     topic_metadata:
       name: /clock
       offered_qos_profiles: []
@@ -31,7 +32,7 @@ rosbag2_bagfile_information:
       type: rosgraph_msgs/msg/Clock
       type_description_hash: 
         RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  - message_count: 355
+  - message_count: 361
     topic_metadata:
       name: /sim/swarm_state
       offered_qos_profiles: []
@@ -47,7 +48,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/String
       type_description_hash: 
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-  - message_count: 355
+  - message_count: 360
     topic_metadata:
       name: /sbot_0/led
       offered_qos_profiles: []
@@ -55,7 +56,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 355
+  - message_count: 360
     topic_metadata:
       name: /sbot_0/wheel_speeds
       offered_qos_profiles: []
@@ -63,15 +64,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 355
+  - message_count: 360
     topic_metadata:
       name: /sbot_0/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 354
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_1/led
       offered_qos_profiles: []
@@ -79,7 +80,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_1/wheel_speeds
       offered_qos_profiles: []
@@ -87,15 +88,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_1/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 354
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_2/led
       offered_qos_profiles: []
@@ -103,7 +104,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_2/wheel_speeds
       offered_qos_profiles: []
@@ -111,15 +112,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_2/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 355
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_3/led
       offered_qos_profiles: []
@@ -127,7 +128,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 355
+  - message_count: 360
     topic_metadata:
       name: /sbot_3/wheel_speeds
       offered_qos_profiles: []
@@ -135,15 +136,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 355
+  - message_count: 360
     topic_metadata:
       name: /sbot_3/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 354
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_4/led
       offered_qos_profiles: []
@@ -151,7 +152,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_4/wheel_speeds
       offered_qos_profiles: []
@@ -159,15 +160,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_4/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 354
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_5/led
       offered_qos_profiles: []
@@ -175,7 +176,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_5/wheel_speeds
       offered_qos_profiles: []
@@ -183,15 +184,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_5/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 354
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_6/led
       offered_qos_profiles: []
@@ -199,7 +200,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_6/wheel_speeds
       offered_qos_profiles: []
@@ -207,15 +208,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_6/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 354
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_7/led
       offered_qos_profiles: []
@@ -223,7 +224,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_7/wheel_speeds
       offered_qos_profiles: []
@@ -231,15 +232,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_7/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 355
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_8/led
       offered_qos_profiles: []
@@ -247,7 +248,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 355
+  - message_count: 360
     topic_metadata:
       name: /sbot_8/wheel_speeds
       offered_qos_profiles: []
@@ -255,15 +256,15 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 355
+  - message_count: 360
     topic_metadata:
       name: /sbot_8/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
-  - message_count: 354
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
+  - message_count: 360
     topic_metadata:
       name: /sbot_9/led
       offered_qos_profiles: []
@@ -271,7 +272,7 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/LedColour
       type_description_hash: 
         RIHS01_ded283d53020d97d81b62ac0125b104c719322e5bb2f115a215ac693cbbbfe85
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_9/wheel_speeds
       offered_qos_profiles: []
@@ -279,12 +280,12 @@ rosbag2_bagfile_information:
       type: swarm_interfaces/msg/WheelSpeeds
       type_description_hash: 
         RIHS01_e559d488ad5f2bd6d64634641bea8ede4f151b288ba97a34d04373a06b64daf8
-  - message_count: 354
+  - message_count: 360
     topic_metadata:
       name: /sbot_9/status
       offered_qos_profiles: []
       serialization_format: cdr
       type: swarm_interfaces/msg/ControllerStatus
       type_description_hash: 
-        RIHS01_3ccb8bbff8a34af56701a06a447fbe4120b25fae0dc4b66d1228189c4fcc008d
+        RIHS01_eb3c2040b566686eef3ec8f92255927ad1ec8e22e78d70e67c8a77a560a4dd04
   version: 9

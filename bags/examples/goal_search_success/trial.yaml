@@ -3,11 +3,12 @@ p_expl_to_chain: 0.05
 p_chain_to_expl: 0.01
 robots: 10
 prey_distance: 1.8
-duration: 200.0
+duration: 1000.0
 seed: 2
 camera_range_noise: 0.02
 camera_colour_noise: 0.002
 proximity_noise: 0.01
+r_init: 0.5
 lockstep: true
 stop_on_success: true
 single_process: false
