@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := run
 ENV := source scripts/env.sh &&
 
-.PHONY: setup run test bench clean sweep-chain-formation sweep-goal-search
+.PHONY: setup run test bench clean reproduce sweep-chain-formation sweep-goal-search
 
 setup:
 	@bash scripts/setup.sh
@@ -19,6 +19,13 @@ test: setup
 
 bench: setup
 	@$(ENV) python bench/run_all.py
+
+# The reproduction behind docs/results.md (hours; rerun to resume where it stopped).
+reproduce: setup
+	@$(ENV) experiment sweep experiment_manager/config/sweeps/reproduction_chain_formation.yaml \
+	  --results docs/results/chain_formation.csv && \
+	  experiment sweep experiment_manager/config/sweeps/reproduction_goal_search.yaml \
+	  --results docs/results/goal_search.csv
 
 clean:
 	rm -rf build install log
