@@ -16,10 +16,11 @@ import time
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'src'))
 
-from sbot_core.bag_io import BagRecorder, score_bag  # noqa: E402
-from sbot_core.bag_types import swarm_typestore  # noqa: E402
-from sbot_core.headless import run_headless  # noqa: E402
-from sbot_core.trial_spec import TrialSpec  # noqa: E402
+from sbot_core.bags.recorder import BagRecorder  # noqa: E402
+from sbot_core.experiments.bag_scoring import score_bag  # noqa: E402
+from sbot_core.bags.typestore import swarm_typestore  # noqa: E402
+from sbot_core.experiments.headless import run_headless  # noqa: E402
+from sbot_core.experiments.trial_spec import TrialSpec  # noqa: E402
 
 TARGET_S = 1.0
 

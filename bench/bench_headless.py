@@ -36,11 +36,12 @@ import numpy as np
 SRC = Path(__file__).resolve().parents[1] / 'src'
 sys.path.insert(0, str(SRC))
 
-from sbot_core import camera, headless, proximity  # noqa: E402
-from sbot_core.controller import Controller  # noqa: E402
-from sbot_core.params import WorldParams  # noqa: E402
-from sbot_core.trial_spec import TrialSpec  # noqa: E402
-from sbot_core.world import World  # noqa: E402
+from sbot_core.experiments import headless  # noqa: E402
+from sbot_core.world import camera, proximity  # noqa: E402
+from sbot_core.controller.controller import Controller  # noqa: E402
+from sbot_core.world.params import WorldParams  # noqa: E402
+from sbot_core.experiments.trial_spec import TrialSpec  # noqa: E402
+from sbot_core.world.world import World  # noqa: E402
 
 SEED = 1
 PREY_DISTANCE = 2.70     # [m]

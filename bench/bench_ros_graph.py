@@ -27,8 +27,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'src'))
 
 from experiment_manager.ros_trial import run_ros_trial, TrialFailed, TrialGraph  # noqa: E402
-from sbot_core.headless import run_headless  # noqa: E402
-from sbot_core.trial_spec import TrialSpec  # noqa: E402
+from sbot_core.experiments.headless import run_headless  # noqa: E402
+from sbot_core.experiments.trial_spec import TrialSpec  # noqa: E402
 
 BASELINE = REPO / 'bench' / 'baseline_nodes.py'
 RATE_TARGET = 10.0         # [x real time], 10 robots

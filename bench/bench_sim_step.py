@@ -21,10 +21,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'src'))
 
-from sbot_core import camera, proximity  # noqa: E402
-from sbot_core.params import WorldParams  # noqa: E402
-from sbot_core.readings import WheelCommand  # noqa: E402
-from sbot_core.world import World  # noqa: E402
+from sbot_core.world import camera, proximity  # noqa: E402
+from sbot_core.world.params import WorldParams  # noqa: E402
+from sbot_core.controller.readings import WheelCommand  # noqa: E402
+from sbot_core.world.world import World  # noqa: E402
 
 
 def scaled_params(robot_count: int) -> WorldParams:

@@ -22,8 +22,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'src'))
 
 from distributed import as_completed, Client, LocalCluster  # noqa: E402
-from experiment_manager.sweep import run_trial  # noqa: E402
-from sbot_core.trial_spec import TrialSpec  # noqa: E402
+from sbot_core.experiments.sweep import run_trial  # noqa: E402
+from sbot_core.experiments.trial_spec import TrialSpec  # noqa: E402
 
 TARGET = 1.8
 
@@ -83,7 +83,7 @@ def run(specs: list, workers: int) -> tuple[float, dict]:
             Client(cluster) as client:
         client.wait_for_workers(workers)
         # Warm each worker up (imports, pybullet) outside the timed part.
-        client.run(lambda: __import__('sbot_core.headless'))
+        client.run(lambda: __import__('sbot_core.experiments.headless'))
         started = time.perf_counter()
         futures = [client.submit(run_trial, s, pure=False) for s in specs]
         rows = {}

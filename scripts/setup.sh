@@ -52,13 +52,17 @@ if [ ! -f "$VENV/.stamp-requirements-$req_hash" ]; then
   touch "$VENV/.stamp-requirements-$req_hash"
 fi
 
-# 4b. The core's compiled extensions (src/sbot_core/_kernels.c: camera and perception loops;
-#     _control.c: the control step), built in place next to the sources the editable install
-#     points at; rebuilt when a C source, a header or setup.py change.
-kernels_hash=$(cat src/setup.py src/sbot_core/*.c src/sbot_core/*.h | sha1sum | cut -c1-16)
-kernels_built() { ls src/sbot_core/_kernels.*.so src/sbot_core/_control.*.so >/dev/null 2>&1; }
+# 4b. The core's compiled extensions (src/sbot_core/world/_camera.c: the camera's loops;
+#     controller/_perception.c: the scan's; controller/_control.c: the control step), built in
+#     place next to the sources the editable install points at; rebuilt when a C source, a
+#     header or setup.py change.
+kernels_hash=$(cat src/setup.py src/sbot_core/*/*.c src/include/*.h | sha1sum | cut -c1-16)
+kernels_built() {
+  ls src/sbot_core/world/_camera.*.so src/sbot_core/controller/_perception.*.so \
+    src/sbot_core/controller/_control.*.so >/dev/null 2>&1
+}
 if [ ! -f "$VENV/.stamp-kernels-$kernels_hash" ] || ! kernels_built; then
-  say 'compiling the core kernels (src/sbot_core/_kernels.c, _control.c)'
+  say 'compiling the core kernels (src/sbot_core/{world,controller}/_*.c)'
   (cd src && "$VENV/bin/python" setup.py -q build_ext --inplace 2>&1 \
     | grep -v -e '_BetaConfiguration' -e 'warnings.warn' || true)
   kernels_built || { echo '[setup] kernel build failed' >&2; exit 1; }

@@ -7,11 +7,15 @@ from setuptools import Extension, setup
 COMPILE_ARGS = ['-O2', '-ffp-contract=off', '-std=c11', '-Wall', '-Wextra',
                 '-Wno-unused-parameter']
 
-HEADERS = ['sbot_core/_buffer_format.h', 'sbot_core/_scan_runs.h']
+HEADERS = ['include/buffer_format.h', 'include/scan_runs.h']
 
-setup(ext_modules=[
-    Extension('sbot_core._kernels', ['sbot_core/_kernels.c'], depends=HEADERS,
-              extra_compile_args=COMPILE_ARGS),
-    Extension('sbot_core._control', ['sbot_core/_control.c'], depends=HEADERS,
-              extra_compile_args=COMPILE_ARGS),
-])
+
+def extension(name: str) -> Extension:
+    """sbot_core.<package>._<module> from sbot_core/<package>/_<module>.c."""
+    return Extension(name, [name.replace('.', '/') + '.c'], depends=HEADERS,
+                     include_dirs=['include'], extra_compile_args=COMPILE_ARGS)
+
+
+setup(ext_modules=[extension('sbot_core.world._camera'),
+                   extension('sbot_core.controller._perception'),
+                   extension('sbot_core.controller._control')])

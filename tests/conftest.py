@@ -19,8 +19,8 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_STATIC_PEERS', None)
 os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 
-from sbot_core.ros_domain import lease_domain  # noqa: E402
-from sbot_core.shm_cleanup import remove_zombie_segments  # noqa: E402
+from experiment_manager.ros_domain import lease_domain  # noqa: E402
+from experiment_manager.shm_cleanup import remove_zombie_segments  # noqa: E402
 
 remove_zombie_segments()   # what killed Fast DDS processes left could hang this run's nodes
 

@@ -40,7 +40,7 @@ def frame_indices(count: int, every: int) -> list[int]:
 
 def _title_lines(series, i: int, score, states) -> str:
     from sbot_core import colours as C
-    from sbot_core.scoring import ScoringParams
+    from sbot_core.experiments.scoring import ScoringParams
     t = float(series.steps[i]) * ScoringParams.from_mapping(series.spec).t_control
     first = (f't = {t:.1f} s (step {int(series.steps[i])})   chains {score.chains}   '
              f'max. distance {score.max_distance:.2f} m')
@@ -97,7 +97,8 @@ def main(args: argparse.Namespace) -> int:
         print('experiment animate: MP4 needs ffmpeg, which is not on PATH here; install it '
               '(e.g. apt-get install ffmpeg) or write a .gif', file=sys.stderr)
         return 2
-    from sbot_core.bag_io import BagError, read_statuses, read_swarm_states
+    from sbot_core.bags.errors import BagError
+    from sbot_core.bags.series import read_statuses, read_swarm_states
     try:
         series = read_swarm_states(args.bag)
         found = read_statuses(args.bag, series)
@@ -125,7 +126,7 @@ def animate(series, states, frames: list, out: Path, fps: int = 15, trail: float
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    from sbot_core.scoring import score_step, ScoringParams
+    from sbot_core.experiments.scoring import score_step, ScoringParams
     from tqdm import tqdm
 
     from experiment_manager.picture import draw_trial, legend_handles

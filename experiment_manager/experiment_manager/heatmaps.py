@@ -20,7 +20,7 @@ from matplotlib.colors import Normalize  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from experiment_manager.sweep import latest_rows, STATUS_OK  # noqa: E402
+from sbot_core.experiments.sweep import latest_rows, STATUS_OK  # noqa: E402
 
 CHAIN_FORMATION = 'chain_formation'
 GOAL_SEARCH = 'goal_search'

@@ -20,9 +20,10 @@ import sys
 import numpy as np
 
 from sbot_core import colours as C
-from sbot_core.bag_io import BagError, read_timeline
-from sbot_core.inspection import EVENT_KINDS, inspect, Inspection, format_report
-from sbot_core.states import Condition
+from sbot_core.bags.errors import BagError
+from sbot_core.bags.series import read_timeline
+from sbot_core.experiments.inspection import EVENT_KINDS, inspect, Inspection, format_report
+from sbot_core.controller.states import Condition
 
 #: LED colour of each robot's bar; explorers and lost robots (WHITE) in light grey.
 BAR_COLOURS = {C.BLUE: '#2050ff', C.GREEN: '#20a040', C.RED: '#d02020', C.WHITE: '#dddddd'}

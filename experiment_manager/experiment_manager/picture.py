@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 import numpy as np  # noqa: E402
 from sbot_core import colours as C  # noqa: E402
-from sbot_core.scoring import NEST_NODE, score_step, TrialScore  # noqa: E402
+from sbot_core.experiments.scoring import NEST_NODE, score_step, TrialScore  # noqa: E402
 
 #: Matplotlib colours of the LED codes (and of the nest and prey).
 RGB = {C.NONE: '#777777', C.BLUE: '#1f4fff', C.GREEN: '#1fb33a', C.RED: '#e0201a',

@@ -16,7 +16,7 @@ import argparse
 from pathlib import Path
 import sys
 
-from experiment_manager.sweep import read_results, STATUS_OK, SweepError
+from sbot_core.experiments.sweep import read_results, STATUS_OK, SweepError
 
 
 def default_out_dir(results: Path) -> Path:

@@ -10,7 +10,6 @@ any error, so an interrupted trial still leaves a finished, readable bag.
 
 from pathlib import Path
 import signal
-import struct
 import time
 
 from rcl_interfaces.msg import ParameterDescriptor
@@ -19,7 +18,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from sbot_core.bag_io import BagRecorder
+from sbot_core.bags.recorder import BagRecorder
+from sbot_core.bags.swarm_state_cdr import clock_ns, swarm_state_step
 from std_msgs.msg import String, UInt64
 import swarm_interfaces.msg as sm
 import yaml
@@ -51,33 +51,6 @@ def trial_topics(robot_count: int, record_sensors: bool) -> dict:
             topics[f'{ns}/camera_scan'] = (sm.CameraScan, 'swarm_interfaces/msg/CameraScan')
             topics[f'{ns}/proximity'] = (sm.Proximity, 'swarm_interfaces/msg/Proximity')
     return topics
-
-
-def swarm_state_step(cdr: bytes) -> int | None:
-    """The `step` field of a serialized SwarmState, read without deserializing the message:
-    CDR header (4 bytes), stamp (2 x uint32), frame_id (uint32 length + bytes), then uint64
-    step aligned to 8 bytes relative to the end of the CDR header."""
-    try:
-        little = cdr[1] == 1
-        order = '<' if little else '>'
-        (length,) = struct.unpack_from(order + 'I', cdr, 12)
-        offset = 12 + 4 + length - 4          # relative to the end of the 4-byte CDR header
-        offset = (offset + 7) & ~7
-        (step,) = struct.unpack_from(order + 'Q', cdr, 4 + offset)
-        return step
-    except (struct.error, IndexError):
-        return None
-
-
-def clock_ns(cdr: bytes) -> int | None:
-    """The time of a serialized rosgraph_msgs/Clock: int32 sec, uint32 nanosec after the
-    4-byte CDR header."""
-    try:
-        order = '<' if cdr[1] == 1 else '>'
-        sec, nanosec = struct.unpack_from(order + 'iI', cdr, 4)
-        return sec * 1_000_000_000 + nanosec
-    except (struct.error, IndexError):
-        return None
 
 
 class RecorderNode(Node):

@@ -71,7 +71,8 @@ def _qos(connection):
 
 
 def main(args: argparse.Namespace) -> int:
-    from sbot_core.bag_io import BagError, open_bag
+    from sbot_core.bags.errors import BagError
+    from sbot_core.bags.reader import open_bag
 
     rate = float(args.rate)
     if not rate > 0.0:

@@ -16,12 +16,12 @@ import sys
 import time
 
 import numpy as np
-from sbot_core.ros_domain import (lease_domain, local_ros_env, LOCALHOST_PEER_RANGE,
-                                  write_peers_profile)
-from sbot_core.scoring import ScoreAccumulator, TrialScore
+from experiment_manager.ros_domain import (
+    lease_domain, local_ros_env, LOCALHOST_PEER_RANGE, write_peers_profile)
+from sbot_core.experiments.scoring import ScoreAccumulator, TrialScore
 from sbot_core.seeding import controller_seed
-from sbot_core.shm_cleanup import remove_zombie_segments
-from sbot_core.trial_spec import TrialSpec
+from experiment_manager.shm_cleanup import remove_zombie_segments
+from sbot_core.experiments.trial_spec import TrialSpec
 import yaml
 
 # s without a new step from a recorder still behind the manager before the bag is closed anyway
@@ -336,7 +336,8 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
         procs.close()
         if bag.is_dir() and not (bag / 'metadata.yaml').exists():
             # The recorder died without closing the bag: rebuild what it had flushed.
-            from sbot_core.bag_io import BagError, recover_bag
+            from sbot_core.bags.errors import BagError
+            from sbot_core.bags.recovery import recover_bag
             try:
                 recover_bag(bag)
             except BagError as exc:

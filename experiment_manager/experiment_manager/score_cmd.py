@@ -4,7 +4,9 @@ import argparse
 import json
 import sys
 
-from sbot_core.bag_io import BagError, recover_bag, score_bag
+from sbot_core.bags.errors import BagError
+from sbot_core.bags.recovery import recover_bag
+from sbot_core.experiments.bag_scoring import score_bag
 
 COLUMNS = ('bag', 'strategy', 'seed', 'robots', 'success', 'completion_time', 'chains',
            'max_distance', 'steps')

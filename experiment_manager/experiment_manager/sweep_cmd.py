@@ -7,10 +7,12 @@
 By default a LocalCluster with one worker process per core (processes, one thread each: the
 trials are CPU-bound Python) runs the trials; `--scheduler` connects to a running scheduler
 instead (e.g. one that dask-jobqueue started on SLURM; its workers need this workspace
-installed and sourced). Each trial is one task, `experiment_manager.sweep.run_trial(spec)`;
-a bounded number of them is in flight at a time and each finished one is appended to the
-results file at once, so a stopped sweep loses only the trials that were running. Rerunning
-the same command skips the trials already in the results file.
+installed; headless trials need only the core, `pip install src`). Each trial is one task,
+`sbot_core.experiments.sweep.run_trial(spec)` (ROS-graph trials, with --ros:
+`experiment_manager.sweep_ros.run_ros_trial_row`); a bounded number of them is in flight at a
+time and each finished one is appended to the results file at once, so a stopped sweep loses
+only the trials that were running. Rerunning the same command skips the trials already in the
+results file.
 """
 
 import argparse
@@ -20,7 +22,8 @@ from pathlib import Path
 import sys
 import time
 
-from experiment_manager.sweep import (
+from experiment_manager.sweep_ros import run_ros_trial_row
+from sbot_core.experiments.sweep import (
     bag_root, default_results_path, error_row, load_sweep, read_results, ResultsFile, run_trial,
     STATUS_OK, SweepError)
 
@@ -130,8 +133,12 @@ def _run(args, config, trials, todo, results, mode, bags) -> int:
         trial = next(queue, None)
         if trial is None:
             return False
-        future = client.submit(run_trial, trial.spec_dict(), mode, bags,
-                               key=f'trial-{trial.trial_id}', pure=False, retries=0)
+        if mode == 'ros':
+            future = client.submit(run_ros_trial_row, trial.spec_dict(), bags,
+                                   key=f'trial-{trial.trial_id}', pure=False, retries=0)
+        else:
+            future = client.submit(run_trial, trial.spec_dict(), key=f'trial-{trial.trial_id}',
+                                   pure=False, retries=0)
         pending[future.key] = (future, trial)
         futures.add(future)
         return True

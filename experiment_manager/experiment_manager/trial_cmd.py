@@ -7,7 +7,7 @@ from pathlib import Path
 import shutil
 import sys
 
-from sbot_core.trial_spec import SpecError, TrialSpec
+from sbot_core.experiments.trial_spec import SpecError, TrialSpec
 
 #: CLI option -> TrialSpec field, for the options that map one to one.
 OPTION_FIELDS = {
@@ -91,7 +91,7 @@ def main(args: argparse.Namespace) -> int:
 
 
 def _headless(spec: TrialSpec, args, progress) -> int:
-    from sbot_core.headless import run_headless
+    from sbot_core.experiments.headless import run_headless
     result = run_headless(spec, record=bool(args.picture),
                           on_step=(lambda k, s: progress(k, spec.steps, s))
                           if args.progress else None)
@@ -136,7 +136,7 @@ def _ros(spec: TrialSpec, args, progress) -> int:
              'steps_seen': result.steps, 'command_faults': result.faults}
     if args.picture:
         from experiment_manager.picture import write_picture
-        from sbot_core.bag_io import read_swarm_states
+        from sbot_core.bags.series import read_swarm_states
         series = read_swarm_states(bag)
         prey = series.prey[-1] if series.trial_has_prey else None
         out = bag.with_name(bag.name + '.png')

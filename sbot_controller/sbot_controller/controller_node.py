@@ -18,8 +18,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data, ReliabilityPolicy
 from sbot_controller.conversions import camera_from_msg, proximity_from_msg
 from sbot_controller.parameters import declare_controller_parameters, read_controller_params
-from sbot_core.controller import Controller
-from sbot_core.readings import InvalidReading
+from sbot_core.controller.controller import Controller
+from sbot_core.controller.readings import InvalidReading
 from swarm_interfaces.msg import CameraScan, ControllerStatus, LedColour, Proximity, WheelSpeeds
 
 #: Commands go to the driver reliably: a lost WheelSpeeds would stall a lock-stepped simulator.

@@ -5,7 +5,7 @@ the buffer protocol, so a 360-bearing scan costs two small copies, not 720 Pytho
 """
 
 import numpy as np
-from sbot_core.readings import CameraReading, InvalidReading, ProximityReading
+from sbot_core.controller.readings import CameraReading, InvalidReading, ProximityReading
 from swarm_interfaces.msg import CameraScan, Proximity
 
 

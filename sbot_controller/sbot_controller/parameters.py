@@ -10,7 +10,8 @@ from dataclasses import fields
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
-from sbot_core.params import ControllerParams, GAIN_FIELDS, PROBABILITY_FIELDS, STRATEGIES
+from sbot_core.controller.params import (
+    ControllerParams, GAIN_FIELDS, PROBABILITY_FIELDS, STRATEGIES)
 
 DESCRIPTIONS = {
     'strategy': 'chain-member strategy (source 3.4.3.2): static | aligning | moving',

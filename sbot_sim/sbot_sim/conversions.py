@@ -8,7 +8,7 @@ import array
 
 from builtin_interfaces.msg import Time
 import numpy as np
-from sbot_core.readings import CameraReading, ProximityReading
+from sbot_core.controller.readings import CameraReading, ProximityReading
 from swarm_interfaces.msg import CameraScan, Proximity, RobotState, SwarmState
 
 

@@ -18,9 +18,9 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sbot_core import colours as C
-from sbot_core.params import CameraNoise, ProximityModel, WorldParams
-from sbot_core.readings import WheelCommand
-from sbot_core.world import World
+from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
+from sbot_core.controller.readings import WheelCommand
+from sbot_core.world.world import World
 from sbot_sim.conversions import camera_msg, proximity_msg, swarm_state_msg, time_msg
 from sbot_sim.markers import world_markers
 from std_msgs.msg import String

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sbot_core.readings import CameraReading
+from sbot_core.controller.readings import CameraReading
 
 
 def painted_scan(*runs: tuple[int, int, int, float], angle_min: float = 0.0) -> CameraReading:

@@ -19,11 +19,11 @@ from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sbot_core import colours as C  # noqa: E402
-from sbot_core.controller import Controller  # noqa: E402
-from sbot_core.params import ControllerParams  # noqa: E402
-from sbot_core.readings import CameraReading, ProximityReading  # noqa: E402
-from swarm_interfaces.msg import (CameraScan, ControllerStatus, LedColour,  # noqa: E402
-                                  Proximity, WheelSpeeds)
+from sbot_core.controller.controller import Controller  # noqa: E402
+from sbot_core.controller.params import ControllerParams  # noqa: E402
+from sbot_core.controller.readings import CameraReading, ProximityReading  # noqa: E402
+from swarm_interfaces.msg import (  # noqa: E402
+    CameraScan, ControllerStatus, LedColour, Proximity, WheelSpeeds)
 
 from helpers.ros_process import executable, start, stop, stop_cleanly, wait_for  # noqa: E402,E501
 

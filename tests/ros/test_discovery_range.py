@@ -13,8 +13,8 @@ import sys
 
 import pytest
 
-from sbot_core.ros_domain import (discovery_port, LOCALHOST_PEER_RANGE, local_ros_env,
-                                  write_peers_profile)
+from experiment_manager.ros_domain import (
+    discovery_port, LOCALHOST_PEER_RANGE, local_ros_env, write_peers_profile)
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

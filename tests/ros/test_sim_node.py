@@ -14,11 +14,11 @@ rclpy = pytest.importorskip('rclpy')
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
-from sbot_core.placement import initial_placement  # noqa: E402
-from sbot_core.params import WorldParams  # noqa: E402
+from sbot_core.world.placement import initial_placement  # noqa: E402
+from sbot_core.world.params import WorldParams  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
-from swarm_interfaces.msg import (CameraScan, LedColour, Proximity, SwarmState,  # noqa: E402
-                                  WheelSpeeds)
+from swarm_interfaces.msg import (  # noqa: E402
+    CameraScan, LedColour, Proximity, SwarmState, WheelSpeeds)
 from swarm_interfaces.srv import ResetWorld  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 

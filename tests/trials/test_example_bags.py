@@ -5,7 +5,8 @@ import subprocess
 
 import pytest
 
-from sbot_core.bag_io import read_swarm_states, score_bag
+from sbot_core.bags.series import read_swarm_states
+from sbot_core.experiments.bag_scoring import score_bag
 
 from helpers.ros_process import executable, REPO
 

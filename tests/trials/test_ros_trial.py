@@ -10,9 +10,10 @@ import psutil
 import pytest
 
 from experiment_manager.ros_trial import run_ros_trial, TrialGraph
-from sbot_core.bag_io import read_swarm_states, score_bag
-from sbot_core.headless import run_headless
-from sbot_core.trial_spec import TrialSpec
+from sbot_core.bags.series import read_swarm_states
+from sbot_core.experiments.bag_scoring import score_bag
+from sbot_core.experiments.headless import run_headless
+from sbot_core.experiments.trial_spec import TrialSpec
 
 from helpers.ros_process import executable
 

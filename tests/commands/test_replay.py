@@ -1,0 +1,187 @@
+"""`experiment replay BAG` (issue 6): a live subscriber in another process receives the bag's
+messages in order, paced by --rate, on the bag's sim time (/clock recorded or synthesized)."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+import swarm_interfaces.msg as sm  # noqa: E402
+
+from experiment_manager.cli import main as experiment  # noqa: E402
+from sbot_core.bags import typestore as bag_types  # noqa: E402
+from sbot_core.bags.recorder import BagRecorder  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+EXPERIMENT = REPO / 'install' / 'experiment_manager' / 'lib' / 'experiment_manager' / 'experiment'
+TS = bag_types.swarm_typestore()
+T = TS.types
+STEPS = 30
+STEP_NS = 100_000_000
+QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def stamp_of(k: int) -> int:
+    """Log time of step k [ns]: 0.1 s per step, a little late on every fifth (as recorded)."""
+    return k * STEP_NS + (3_000_000 if k % 5 == 0 else 0)
+
+
+def _time(ns: int):
+    return T['builtin_interfaces/msg/Time'](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def write_bag(path: Path, clock_every: int | None = None) -> Path:
+    """STEPS SwarmStates and LedColours; with clock_every, a recorded /clock every N steps."""
+    topics = {'/sim/swarm_state': bag_types.SWARM_STATE,
+              '/sbot_0/led': 'swarm_interfaces/msg/LedColour'}
+    if clock_every:
+        topics['/clock'] = 'rosgraph_msgs/msg/Clock'
+    header = T['std_msgs/msg/Header']
+    point = T['geometry_msgs/msg/Point']
+    with BagRecorder().open(path, topics, {'robots': 2, 'seed': 1}) as bag:
+        for k in range(STEPS):
+            t = stamp_of(k)
+            if clock_every and k % clock_every == 0:
+                bag.write('/clock', t, T['rosgraph_msgs/msg/Clock'](clock=_time(t)))
+            robots = [T['swarm_interfaces/msg/RobotState'](name=f'sbot_{i}', x=0.3 + 0.01 * k,
+                                                           y=0.1 * i, yaw=0.0, colour=4,
+                                                           fault=False) for i in range(2)]
+            bag.write('/sim/swarm_state', t, T[bag_types.SWARM_STATE](
+                header=header(stamp=_time(t), frame_id='world'), step=k, robots=robots,
+                nest=point(x=0.0, y=0.0, z=0.0), has_prey=False, prey=point(x=0.0, y=0.0, z=0.0)))
+            bag.write('/sbot_0/led', t, T['swarm_interfaces/msg/LedColour'](
+                header=header(stamp=_time(t), frame_id=''), step=k, colour=1 + k % 3))
+    return path
+
+
+class Listener:
+    """A node on sim time that logs what arrives: (step, sim time [ns], wall time [s])."""
+
+    def __init__(self) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context,   # ROS_DOMAIN_ID: the test's own (ros_domain)
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node('replay_listener', context=self.context,
+                                      parameter_overrides=[
+                                          Parameter('use_sim_time', Parameter.Type.BOOL, True)])
+        self.states, self.leds, self.clocks = [], [], []
+        now = lambda: self.node.get_clock().now().nanoseconds  # noqa: E731
+        self.node.create_subscription(
+            sm.SwarmState, '/sim/swarm_state',
+            lambda m: self.states.append((m.step, now(), time.monotonic())), QOS)
+        self.node.create_subscription(sm.LedColour, '/sbot_0/led',
+                                      lambda m: self.leds.append(m.step), QOS)
+        self.node.create_subscription(Clock, '/clock', lambda m: self.clocks.append(
+            m.clock.sec * 1_000_000_000 + m.clock.nanosec), QOS)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def spin_until(self, done, timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while not done() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+        for _ in range(20):   # whatever is still queued
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def sim_now(self) -> int:
+        return self.node.get_clock().now().nanoseconds
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+@pytest.fixture
+def listener(ros_domain):
+    node = Listener()
+    yield node
+    node.close()
+
+
+@pytest.fixture
+def replay():
+    """Start `experiment replay` processes; any still running at the end is killed."""
+    started = []
+
+    def start(bag: Path, *options, domain: int) -> subprocess.Popen:
+        proc = _replay(bag, *options, domain=domain)
+        started.append(proc)
+        return proc
+
+    yield start
+    for proc in started:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(5)
+
+
+def _replay(bag: Path, *options, domain: int) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, str(EXPERIMENT), 'replay', str(bag), '--domain-id', str(domain),
+         '--wait-for-subscribers', '--delay', '0.5', *options],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'})
+
+
+def test_replay_delivers_every_message_in_order_on_synthesized_sim_time(
+        tmp_path, listener, replay, ros_domain):
+    bag = write_bag(tmp_path / 'no_clock')
+    proc = replay(bag, '--rate', '4', domain=ros_domain)
+    listener.spin_until(lambda: proc.poll() is not None and len(listener.states) == STEPS, 40)
+    out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert f'published {2 * STEPS} messages' in err and '/clock from the timestamps' in err
+
+    assert [s for s, _, _ in listener.states] == list(range(STEPS))
+    assert listener.leds == list(range(STEPS))
+    # /clock: one per distinct timestamp, in order, before the messages stamped with it
+    assert listener.clocks == [stamp_of(k) for k in range(STEPS)]
+    for step, sim_ns, _ in listener.states:
+        assert abs(sim_ns - stamp_of(step)) <= STEP_NS + 5_000_000, (step, sim_ns)
+    assert listener.sim_now() == stamp_of(STEPS - 1)
+    # paced by the bag's timestamps / rate: 2.9 s of bag at 4x
+    span = listener.states[-1][2] - listener.states[0][2]
+    assert 0.5 < span < 1.6, span
+
+
+def test_replay_uses_the_recorded_clock_and_topic_selection(
+        tmp_path, listener, replay, ros_domain):
+    bag = write_bag(tmp_path / 'with_clock', clock_every=3)
+    proc = replay(bag, '--rate', '6', '--topics', '/sim/swarm_state', domain=ros_domain)
+    listener.spin_until(lambda: proc.poll() is not None and len(listener.states) == STEPS, 40)
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert [s for s, _, _ in listener.states] == list(range(STEPS))
+    assert listener.leds == []                                   # not selected
+    assert listener.clocks == [stamp_of(k) for k in range(0, STEPS, 3)]   # recorded, not made
+    assert listener.sim_now() == stamp_of(27)
+
+
+def test_replay_stops_cleanly_on_ctrl_c(tmp_path, listener, replay, ros_domain):
+    bag = write_bag(tmp_path / 'slow')
+    proc = replay(bag, '--rate', '0.5', domain=ros_domain)     # 6 s of replay
+    listener.spin_until(lambda: len(listener.states) >= 3, 30)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 130, err
+    assert 'stopped after' in err and 'Traceback' not in err
+    assert 3 <= len(listener.states) < STEPS
+
+
+def test_replay_refuses_unknown_topics_and_bad_rates(tmp_path, capsys):
+    bag = write_bag(tmp_path / 'b')
+    assert experiment(['replay', str(bag), '--topics', '/nope']) == 2
+    assert 'has no topic /nope' in capsys.readouterr().err
+    assert experiment(['replay', str(bag), '--rate', '0']) == 2
+    assert experiment(['replay', str(tmp_path / 'missing')]) == 2
+    assert 'no such bag' in capsys.readouterr().err

@@ -1,0 +1,83 @@
+"""The trial inspection: events by condition, fragments followed over time, branches, loops."""
+
+import numpy as np
+
+from sbot_core import colours as C
+from sbot_core.experiments.headless import run_headless, timeline
+from sbot_core.experiments.inspection import inspect, format_report, timeline_from_arrays, UNKNOWN
+from sbot_core.controller.states import Condition, State
+from sbot_core.experiments.trial_spec import TrialSpec
+
+B, G, R, W = C.BLUE, C.GREEN, C.RED, C.WHITE
+LINK = 0.459          # [m] centre to centre: d_chain from the predecessor's surface
+
+
+def straight(n: int, start: float = 0.52) -> list[tuple[float, float]]:
+    return [(start + LINK * i, 0.0) for i in range(n)]
+
+
+def test_a_chain_cut_in_two_leaves_a_fragment_followed_until_it_is_gone():
+    # Steps 0-9: nest - B - G - R. Steps 10-19: the BLUE is WHITE and has moved off: G and R
+    # are a fragment. Steps 20-24: G is gone too; R alone. From 25 on: all white.
+    poses, cols = [], []
+    for k in range(30):
+        p = straight(3)
+        c = [B, G, R]
+        if k >= 10:
+            p[0], c[0] = (0.0, -1.0), W
+        if k >= 20:
+            p[1], c[1] = (0.0, -1.5), W
+        if k >= 25:
+            c[2] = W
+        poses.append(p)
+        cols.append(c)
+    ins = inspect(timeline_from_arrays(range(30), poses, cols))
+    assert ins.structure.orphan[:10].sum() == 0
+    assert ins.structure.orphan[10].tolist() == [False, True, True]
+    assert [(f.first_step, f.last_step, f.members, f.largest) for f in ins.fragments] == [
+        (10, 24, ('sbot_1', 'sbot_2'), 2)]
+    assert ins.fragments[0].duration == 1.5
+    s = ins.summary()
+    assert s['fragments'] == 1 and s['orphan_robot_seconds'] == 2.5
+    assert s['joins'] == 0 and s['releases'] == {'unlit': 3}   # no statuses: from colours
+
+
+def test_branch_and_loop_flags():
+    # A BLUE with two GREEN successors is a branch; B -> G -> R -> B close together a loop.
+    branch = [(0.52, 0.0), (0.52 + LINK, 0.2), (0.52 + LINK, -0.2)]
+    ring = [(2.0, 0.0), (2.2, 0.0), (2.1, 0.17)]
+    poses = [branch + ring]
+    cols = [[B, G, G, B, G, R]]
+    ins = inspect(timeline_from_arrays([0], poses, cols))
+    assert ins.structure.branch[0].tolist() == [True, False, False, False, False, False]
+    assert ins.structure.loop[0]
+    assert ins.structure.orphan[0].tolist() == [False] * 3 + [True] * 3
+    ins = inspect(timeline_from_arrays([0], [branch], [[B, G, G]]))
+    assert not ins.structure.loop[0]
+
+
+def test_events_come_from_the_conditions_when_statuses_are_there():
+    cols = [[W], [B], [B], [W]]
+    states = [[State.FORWARD_EXPLORER], [State.CHAIN_MEMBER_LAST], [State.BACKWARD_EXPLORER]]
+    conditions = [[Condition.JOINED], [Condition.NONE], [Condition.LINK_LOST]]
+    t = timeline_from_arrays(range(4), [[(0.52, 0.0)]] * 4, cols, states=states,
+                             conditions=conditions)
+    assert t.states[-1, 0] == UNKNOWN                # the last step was not answered
+    ins = inspect(t)
+    assert [(e.step, e.kind, e.condition, e.colour_before, e.colour_after)
+            for e in ins.events] == [(0, 'joined', 1, W, B), (2, 'link lost', 10, B, W)]
+    assert ins.summary()['releases'] == {'left': 0, 'merged': 0, 'link lost': 1}
+    report = format_report(ins, with_events=True)
+    assert 'link lost (condition 10)' in report and 'joins 1' in report
+
+
+def test_a_headless_trial_is_inspected_with_its_conditions():
+    result = run_headless(TrialSpec(robots=5, strategy='aligning', seed=3, duration=120.0,
+                                    p_expl_to_chain=0.05), record=True)
+    ins = inspect(timeline(result))
+    joins = [e for e in ins.events if e.kind == 'joined']
+    assert joins and all(e.colour_before == W and e.colour_after in C.CHAIN_COLOURS
+                         for e in joins)
+    lit = np.isin(ins.timeline.colours, C.CHAIN_COLOURS)
+    assert len(joins) == int((lit[1:] & ~lit[:-1]).sum())     # every lighting-up is a join
+    assert ins.summary()['chains_final'] == result.score.chains
