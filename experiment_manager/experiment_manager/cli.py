@@ -23,33 +23,33 @@ def _on_sigterm(signum, frame) -> None:
     raise Terminated()
 
 
+def add_spec_options(parser: argparse.ArgumentParser) -> None:
+    """One option per TrialSpec field that has one, with the field's help, unit and bounds
+    (sbot_core.fields): the options cannot disagree with the specification."""
+    from sbot_core.experiments.trial_spec import TrialSpec
+    from sbot_core.fields import field_type, settings
+    for f, meta in settings(TrialSpec):
+        if meta.option is None:
+            continue
+        kind = field_type(f)
+        text = f'{meta.help}{" " + meta.unit if meta.unit else ""}'
+        if kind is bool:
+            parser.add_argument(f'--{meta.option}', dest=f.name, action='store_const',
+                                const=meta.flag_value, default=None, help=text)
+        elif meta.choices:
+            parser.add_argument(f'--{meta.option}', dest=f.name, choices=meta.choices,
+                                help=text)
+        else:
+            parser.add_argument(f'--{meta.option}', dest=f.name, type=kind,
+                                metavar=f.name.upper(),
+                                help=f'{text}, in {meta.bounds_text()} (default {f.default})')
+
+
 def _add_trial(sub) -> None:
     p = sub.add_parser('trial', help='run one trial (ROS graph by default, or --headless)',
                        description='Run one trial and print its score.')
     p.add_argument('--config', help='YAML trial specification; options below override it')
-    p.add_argument('--strategy', choices=('static', 'aligning', 'moving'))
-    p.add_argument('--robots', type=int, help='number of s-bots')
-    p.add_argument('--prey-distance', type=float,
-                   help='nest centre to prey centre [m]; 0 = no prey (chain formation)')
-    p.add_argument('--p-expl-to-chain', type=float, help='P_expl->chain per step, in [0, 1]')
-    p.add_argument('--p-chain-to-expl', type=float, help='P_chain->expl per step, in [0, 1]')
-    p.add_argument('--seed', type=int, help="the trial's one seed")
-    p.add_argument('--duration', type=float, help='simulated seconds (default 1000)')
-    p.add_argument('--r-init', type=float,
-                   help='robots start within this radius of the nest [m] (default 0.5)')
-    p.add_argument('--camera-range-noise', type=float)
-    p.add_argument('--camera-colour-noise', type=float)
-    p.add_argument('--proximity-noise', type=float)
-    p.add_argument('--stop-on-success', action='store_true', default=None,
-                   help='end the trial at the step the prey is found')
-    p.add_argument('--free-running', action='store_true', default=None,
-                   help='ROS graph: simulator on its own clock instead of lock-stepped')
-    p.add_argument('--real-time-factor', type=float,
-                   help='free-running: simulated seconds per wall second')
-    p.add_argument('--single-process', action='store_true', default=None,
-                   help='ROS graph: all controller nodes in one process')
-    p.add_argument('--record-sensors', action='store_true', default=None,
-                   help='also record every camera_scan and proximity')
+    add_spec_options(p)
     p.add_argument('--bag', help='bag folder to write (ROS graph); default bags/<name>')
     p.add_argument('--overwrite', action='store_true', help='replace an existing --bag')
     p.add_argument('--headless', action='store_true',

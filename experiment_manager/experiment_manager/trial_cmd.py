@@ -1,6 +1,7 @@
 """`experiment trial`: one trial, through the ROS graph or headless, scored and printed."""
 
 import argparse
+from dataclasses import fields
 import datetime
 import json
 from pathlib import Path
@@ -9,24 +10,12 @@ import sys
 
 from sbot_core.experiments.trial_spec import SpecError, TrialSpec
 
-#: CLI option -> TrialSpec field, for the options that map one to one.
-OPTION_FIELDS = {
-    'strategy': 'strategy', 'robots': 'robots', 'prey_distance': 'prey_distance',
-    'p_expl_to_chain': 'p_expl_to_chain', 'p_chain_to_expl': 'p_chain_to_expl',
-    'seed': 'seed', 'duration': 'duration', 'camera_range_noise': 'camera_range_noise',
-    'camera_colour_noise': 'camera_colour_noise', 'proximity_noise': 'proximity_noise',
-    'stop_on_success': 'stop_on_success', 'single_process': 'single_process',
-    'record_sensors': 'record_sensors', 'real_time_factor': 'real_time_factor',
-    'r_init': 'r_init',
-}
-
 
 def spec_from_args(args: argparse.Namespace) -> TrialSpec:
+    """--config's specification (or the default one) with the options given on top."""
     spec = TrialSpec.from_yaml(args.config) if args.config else TrialSpec()
-    changes = {f: getattr(args, o) for o, f in OPTION_FIELDS.items()
-               if getattr(args, o, None) is not None}
-    if args.free_running:
-        changes['lockstep'] = False
+    changes = {f.name: getattr(args, f.name) for f in fields(TrialSpec)
+               if getattr(args, f.name, None) is not None}
     return spec.with_(**changes) if changes else spec
 
 

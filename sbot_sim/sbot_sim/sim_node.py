@@ -8,6 +8,7 @@ then steps the physics by t_control and publishes /clock. Free-running it steps 
 clock with the latest commands, as a real driver would (SPEC section 8).
 """
 
+from dataclasses import fields
 import math
 import time
 
@@ -18,8 +19,10 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sbot_core import colours as C
-from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 from sbot_core.controller.readings import WheelCommand
+from sbot_core.experiments.trial_spec import check_world, TrialSpec
+from sbot_core.fields import check, field_type, info, ros_descriptor, settings
+from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 from sbot_core.world.world import World
 from sbot_sim.conversions import camera_msg, proximity_msg, swarm_state_msg, time_msg
 from sbot_sim.markers import world_markers
@@ -32,7 +35,7 @@ from visualization_msgs.msg import MarkerArray
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 #: A deep history, so a recorder or manager that falls behind for a while loses no step.
 STATE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-MAX_ROBOTS = 500
+_SEED_FIELD = next(f for f in fields(TrialSpec) if f.name == 'seed')
 
 
 def _double(lo: float, hi: float, text: str) -> ParameterDescriptor:
@@ -50,12 +53,12 @@ class SimNode(Node):
     def __init__(self) -> None:
         super().__init__('sim')
         d = self.declare_parameter
-        d('robot_count', 10, _int(1, MAX_ROBOTS, 'number of s-bots'))
-        d('seed', 0, _int(0, 2**63 - 1, "the trial's one seed (placement, prey, noise)"))
-        d('prey_distance', 0.0, ParameterDescriptor(
-            description='nest centre to prey centre [m]; <= 0 means no prey'))
-        d('lockstep', True, ParameterDescriptor(
-            description='wait for every robot\'s command of a step before stepping'))
+        # The trial's settings, with the help, unit and bounds of their TrialSpec fields.
+        defaults = TrialSpec()
+        for f, meta in settings(TrialSpec):
+            if meta.sim_parameter:
+                d(meta.sim_parameter, getattr(defaults, f.name),
+                  ros_descriptor(meta.sim_parameter, field_type(f), meta))
         d('command_timeout', 10.0, _double(0.01, 3600.0,
           'lock-step: wall time to wait for a robot\'s command before its wheels stop [s]'))
         d('retry_interval', 0.5, _double(0.01, 3600.0,
@@ -63,8 +66,6 @@ class SimNode(Node):
         d('startup_timeout', 60.0, _double(
             0.0, 3600.0, 'lock-step: wall time to wait for every controller to connect, and '
             'for the first step\'s commands [s]'))
-        d('real_time_factor', 1.0, _double(0.01, 1000.0,
-          'free-running: simulated seconds per wall second'))
         d('start_paused', False, ParameterDescriptor(
             description='do not step until /sim/start is called (lets a trial manager make '
                         'sure its recorder hears step 0)'))
@@ -73,16 +74,8 @@ class SimNode(Node):
             'are matched to /sim/swarm_state (a trial\'s recorder and manager)'))
         d('max_steps', 0, _int(0, 2**62, 'stop stepping after this many steps; 0: never'))
         d('markers_every', 5, _int(0, 1000000, 'publish /sim/markers every N steps; 0: never'))
-        d('r_init', WorldParams().r_init, _double(0.18, 20.0,
-          'robots start within this radius of the nest centre [m] (source Table 4.1)'))
         d('physics_substeps', WorldParams().physics_substeps, _int(1, 100,
           'pybullet steps per control step'))
-        d('camera_range_noise', CameraNoise().range_sigma_rel, _double(0.0, 1.0,
-          'camera range noise: std as a fraction of the range'))
-        d('camera_colour_noise', CameraNoise().colour_flip_prob, _double(0.0, 1.0,
-          'camera colour noise: per-bearing probability of a misread colour'))
-        d('proximity_noise', ProximityModel().noise_sigma, _double(0.0, 1.0,
-          'proximity noise: std of the additive activation noise'))
         g = self.get_parameter
         self._lockstep = bool(g('lockstep').value)
         self._command_timeout = float(g('command_timeout').value)
@@ -178,18 +171,15 @@ class SimNode(Node):
         self._robot_io[i]['led_step'] = int(msg.step)
 
     def _on_reset(self, request, response):
-        if request.robot_count < 1 or request.robot_count > MAX_ROBOTS:
-            response.success = False
-            response.message = f'robot_count must be in 1..{MAX_ROBOTS}'
-            return response
-        if not math.isfinite(request.prey_distance):
-            response.success = False
-            response.message = 'prey_distance must be finite'
-            return response
         try:
+            # The bounds of a trial specification (TrialSpec): one set for the service, the
+            # node's parameters and the trials.
+            check_world(int(request.robot_count), float(request.prey_distance),
+                        self._params.r_init, robots_name='robot_count')
+            check('seed', int, int(request.seed), info(_SEED_FIELD))
             self._build_world(int(request.seed), int(request.robot_count),
                               float(request.prey_distance))
-        except ValueError as exc:
+        except (ValueError, OverflowError) as exc:
             response.success = False
             response.message = str(exc)
             return response

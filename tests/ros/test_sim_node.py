@@ -275,7 +275,8 @@ def test_reset_world_service(ros_ctx, tmp_path):
 
         # Refused requests: a success False with the reason; the world runs on unchanged.
         for bad, words in (((3, 0, 0.0), 'robot_count'), ((3, 4, math.nan), 'prey_distance'),
-                           ((3, 2, 0.1), 'prey')):
+                           ((3, 2, 0.1), 'prey'), ((3, 4, 1e300), 'prey_distance'),
+                           ((3, 4, 0.3), 'start area'), ((3, 501, 1.8), 'robot_count')):
             res, mark = reset(*bad)
             assert not res.success and words in res.message, (bad, res.message)
             assert wait_for(lambda: len(probe.states) > mark + 2, 15, probe.spin), \

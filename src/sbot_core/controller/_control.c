@@ -46,7 +46,8 @@ typedef struct {
 } cstate;
 #define STATE_FIELDS 6
 
-/* params.ControllerParams in the order of controller._packed_params */
+/* params.ControllerParams in the order of controller.packed_params; PARAMETERS below names
+ * them, and the Python checks the names at import */
 typedef struct {
     double strategy;             /* 0 static, 1 aligning, 2 moving (params.STRATEGIES) */
     double p_expl_to_chain, p_chain_to_expl, r_sbot, d_camera, d_chain, d_expl, d_lost,
@@ -810,8 +811,61 @@ static struct PyModuleDef control_module = {
     control_methods, NULL, NULL, NULL, NULL,
 };
 
+/* The values this file shares with the Python, exported so the Python can check them at
+ * import (controller.controller): a stale build cannot run with other constants. */
+static const char *const PARAMETERS[] = {
+    "strategy", "p_expl_to_chain", "p_chain_to_expl", "r_sbot", "d_camera", "d_chain",
+    "d_expl", "d_lost", "d_merge", "v_max", "g_ad", "g_mp", "g_mp_moving", "g_ac", "g_al",
+    "g_merge", "orphan_steps"};
+
+static int
+add_constants(PyObject *m)
+{
+    static const struct { const char *name; long value; } ints[] = {
+        {"FORWARD_EXPLORER", FORWARD_EXPLORER}, {"BACKWARD_EXPLORER", BACKWARD_EXPLORER},
+        {"CHAIN_MEMBER_LAST", CHAIN_MEMBER_LAST},
+        {"CHAIN_MEMBER_NOT_LAST", CHAIN_MEMBER_NOT_LAST}, {"LOST_CHAIN", LOST_CHAIN},
+        {"LOST_ROBOTS", LOST_ROBOTS},
+        {"COND_NONE", COND_NONE}, {"COND_JOINED", COND_JOINED}, {"COND_LEFT", COND_LEFT},
+        {"COND_MERGED", COND_MERGED}, {"COND_CHAIN_SEEN", COND_CHAIN_SEEN},
+        {"COND_LOST_CHAIN", COND_LOST_CHAIN}, {"COND_LOST_ROBOTS", COND_LOST_ROBOTS},
+        {"COND_NEXT_SEEN", COND_NEXT_SEEN}, {"COND_NEXT_NOT_SEEN", COND_NEXT_NOT_SEEN},
+        {"COND_NEST_SEEN", COND_NEST_SEEN}, {"COND_LINK_LOST", COND_LINK_LOST},
+        {"NONE", NONE}, {"BLUE", BLUE}, {"GREEN", GREEN}, {"RED", RED}, {"WHITE", WHITE},
+        {"NEST", NEST}, {"PREY", PREY}, {"NO_COLOUR", NO_COLOUR},
+        {"SIGHTING_WIDTH", SIGHTING_WIDTH}, {"STATE_FIELDS", STATE_FIELDS},
+    };
+    for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++) {
+        if (PyModule_AddIntConstant(m, ints[i].name, ints[i].value) < 0) {
+            return -1;
+        }
+    }
+    if (PyModule_AddObject(m, "JOIN_MARGIN", PyFloat_FromDouble(JOIN_MARGIN)) < 0 ||
+            PyModule_AddObject(m, "FOLD_ANGLE", PyFloat_FromDouble(FOLD_ANGLE)) < 0) {
+        return -1;
+    }
+    const Py_ssize_t n = (Py_ssize_t)(sizeof PARAMETERS / sizeof PARAMETERS[0]);
+    PyObject *names = PyTuple_New(n);
+    if (names == NULL) {
+        return -1;
+    }
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *name = PyUnicode_FromString(PARAMETERS[i]);
+        if (name == NULL) {
+            Py_DECREF(names);
+            return -1;
+        }
+        PyTuple_SET_ITEM(names, i, name);
+    }
+    return PyModule_AddObject(m, "PARAMETERS", names);
+}
+
 PyMODINIT_FUNC
 PyInit__control(void)
 {
-    return PyModule_Create(&control_module);
+    PyObject *m = PyModule_Create(&control_module);
+    if (m != NULL && add_constants(m) < 0) {
+        Py_CLEAR(m);
+    }
+    return m;
 }

@@ -76,6 +76,29 @@ def unpacked_state(packed: PackedState) -> ControllerState:
 _CONDITIONS = tuple(Condition)     # by value: Condition(k) without the enum lookup
 
 
+def _check_compiled_step() -> None:
+    """The compiled step's constants are this Python's (a stale build would compute another
+    controller): raise ImportError naming the first that differs."""
+    from sbot_core import colours
+    from sbot_core.controller import transitions
+    from sbot_core.controller.perception import SIGHTING_WIDTH
+    expected = {'PARAMETERS': ('strategy',) + _PACKED_FIELDS + _PACKED_DERIVED,
+                'JOIN_MARGIN': transitions.JOIN_MARGIN, 'FOLD_ANGLE': transitions.FOLD_ANGLE,
+                'SIGHTING_WIDTH': SIGHTING_WIDTH, 'NO_COLOUR': _NO_COLOUR,
+                'STATE_FIELDS': len(packed_state(ControllerState()))}
+    expected.update({s.name: int(s) for s in State})
+    expected.update({f'COND_{c.name}': int(c) for c in Condition})
+    expected.update({name.upper(): code for code, name in colours.NAMES.items()})
+    for name, value in expected.items():
+        if getattr(_control, name, None) != value:
+            raise ImportError(f'sbot_core.controller._control is stale: its {name} is '
+                              f'{getattr(_control, name, None)!r}, the Python\'s {value!r}; '
+                              'rebuild it (make setup)')
+
+
+_check_compiled_step()
+
+
 class Controller:
     """One robot's controller: its state, its random generator, and input checking.
 

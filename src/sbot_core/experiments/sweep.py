@@ -51,11 +51,12 @@ import traceback
 import yaml
 
 from sbot_core.experiments.trial_spec import SpecError, TrialSpec
+from sbot_core.fields import field_type
 
 #: TrialSpec fields, in declaration order: the spec columns of the results file.
 SPEC_FIELDS = tuple(f.name for f in dataclasses.fields(TrialSpec))
-_SPEC_TYPES = {f.name: f.type for f in dataclasses.fields(TrialSpec)}
 #: Score columns (TrialScore.to_json_dict keys that the spec does not already give).
+_SPEC_TYPES = {f.name: field_type(f) for f in dataclasses.fields(TrialSpec)}
 SCORE_FIELDS = ('success', 'completion_time', 'chains', 'max_distance', 'steps', 't_exp')
 #: Bookkeeping columns first, then the spec, the score, and what only ROS-graph trials have.
 COLUMNS = (('trial_id', 'status', 'error', 'mode', 'wall_time', 'finished_at', 'host')
@@ -128,14 +129,6 @@ class SweepConfig:
         return len(self.trials())
 
 
-def _coerce(name: str, value):
-    """What TrialSpec.from_dict does per field: an integer given for a float field is a float."""
-    if _SPEC_TYPES.get(name) in ('float', float) and isinstance(value, int) \
-            and not isinstance(value, bool):
-        return float(value)
-    return value
-
-
 def _axis_values(name: str, value, where: str) -> tuple:
     if name == 'seed' and isinstance(value, dict):
         unknown = set(value) - {'start', 'count'}
@@ -150,7 +143,7 @@ def _axis_values(name: str, value, where: str) -> tuple:
         raise SweepError(f'{where}: axis {name} has no values')
     if isinstance(value, dict):
         raise SweepError(f'{where}: axis {name} must be a value or a list of values')
-    return tuple(_coerce(name, v) for v in values)
+    return tuple(TrialSpec.coerce(name, v) for v in values)
 
 
 def _check_fields(mapping, where: str) -> None:
@@ -195,7 +188,7 @@ def sweep_from_dict(data: dict, path: Path | None = None) -> SweepConfig:
             raise SweepError(f'{where}: {", ".join(both)} is both fixed and a grid axis')
         grids.append({n: _axis_values(n, v, f'{where}: grid axis {n}')
                       for n, v in merged.items()})
-    fixed = {n: _coerce(n, v) for n, v in fixed.items()}
+    fixed = {n: TrialSpec.coerce(n, v) for n, v in fixed.items()}
     return SweepConfig(name=name, fixed=fixed, grids=tuple(grids), path=path,
                        description=str(data.get('description') or ''))
 
@@ -342,14 +335,14 @@ def parse_row(raw: dict) -> dict:
         kind = _SPEC_TYPES.get(key)
         if text == '':
             row[key] = None
-        elif key in _BOOL_COLUMNS or kind in ('bool', bool):
+        elif key in _BOOL_COLUMNS or kind is bool:
             row[key] = _parse_bool(text)
-        elif key in _INT_COLUMNS or kind in ('int', int):
+        elif key in _INT_COLUMNS or kind is int:
             try:
                 row[key] = int(float(text))
             except ValueError:
                 row[key] = None
-        elif key in _FLOAT_COLUMNS or kind in ('float', float):
+        elif key in _FLOAT_COLUMNS or kind is float:
             try:
                 row[key] = float(text)
             except ValueError:

@@ -6,7 +6,6 @@ stored with every bag so a bag says how it was made.
 
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields, is_dataclass, replace
-import math
 import os
 from pathlib import Path
 
@@ -14,36 +13,74 @@ import numpy as np
 import yaml
 
 from sbot_core.controller.params import ControllerParams, STRATEGIES
+from sbot_core.fields import check, check_all, field_type, FieldError, info, setting, settings
 from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 
 T_EXP = 1000.0            # [s] duration of one experiment (Table 4.1)
 PROBABILITY_GRID = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)  # (4.1.1)
 PREY_CHAIN_LENGTHS = (3, 4, 5, 6, 7, 8)  # n of source 5.1.1
-PREY_DISTANCES = (1.80, 2.25, 2.70, 3.15, 3.60, 4.05)  # [m] SPEC section 4
+PREY_DISTANCES = (1.80, 2.25, 2.70, 3.15, 3.60, 4.05)  # [m] (docs/design.md, geometry)
 
 
-class SpecError(ValueError):
+class SpecError(FieldError):
     """A trial specification value that cannot be used; the message names the field."""
+
+
+_WORLD = WorldParams()
+_NOISE = CameraNoise()
+#: [m] A prey closer to the nest than r_init + this lies inside the start area.
+PREY_CLEARANCE = 0.25
+#: Robot-steps of one trial at most: a headless trial keeps every step's positions and colours
+#: (17 bytes a robot-step), so this bounds it near 1 GiB.
+MAX_ROBOT_STEPS = 60_000_000
 
 
 @dataclass(frozen=True)
 class TrialSpec:
-    strategy: str = 'moving'
-    p_expl_to_chain: float = 0.01     # [1/step]
-    p_chain_to_expl: float = 0.01     # [1/step]
-    robots: int = 10                  # [1]
-    prey_distance: float = 0.0        # [m] nest centre to prey centre; 0: no prey
-    duration: float = T_EXP           # [s] simulated time
-    seed: int = 0
-    camera_range_noise: float = CameraNoise().range_sigma_rel   # [1]
-    camera_colour_noise: float = CameraNoise().colour_flip_prob  # [1]
-    proximity_noise: float = ProximityModel().noise_sigma       # [1]
-    r_init: float = WorldParams().r_init  # [m] robots start within this radius (Table 4.1)
-    lockstep: bool = True             # ROS graph only: lock-stepped simulator
-    stop_on_success: bool = False     # end the trial at the step the prey is found
-    single_process: bool = False      # ROS graph only: all controllers in one process
-    record_sensors: bool = False      # ROS graph only: also record camera_scan and proximity
-    real_time_factor: float = 1.0     # ROS graph, free-running only
+    """One trial. Every field's help, unit, bounds, sim parameter and `experiment trial` option
+    are given here once (sbot_core.fields); the checks, the CLI, the sim's parameter
+    declarations and the launch arguments are made from them."""
+
+    strategy: str = setting('moving', 'chain-member strategy', choices=STRATEGIES,
+                            option='strategy')
+    p_expl_to_chain: float = setting(0.01, 'P_expl->chain per control step', '[1/step]',
+                                     low=0.0, high=1.0, option='p-expl-to-chain')
+    p_chain_to_expl: float = setting(0.01, 'P_chain->expl per control step', '[1/step]',
+                                     low=0.0, high=1.0, option='p-chain-to-expl')
+    robots: int = setting(10, 'number of s-bots', low=1, high=500, sim='robot_count',
+                          option='robots')
+    prey_distance: float = setting(0.0, 'nest centre to prey centre; <= 0: no prey (chain '
+                                   'formation)', '[m]', high=20.0, sim='prey_distance',
+                                   option='prey-distance')
+    duration: float = setting(T_EXP, 'simulated time of the trial', '[s]', low=0.0,
+                              low_open=True, high=100_000.0, option='duration')
+    seed: int = setting(0, "the trial's one seed: placement, prey, noise, every controller",
+                        low=0, high=2 ** 63 - 1, sim='seed', option='seed')
+    camera_range_noise: float = setting(
+        _NOISE.range_sigma_rel, 'camera range noise: std as a fraction of the range', '[1]',
+        low=0.0, high=1.0, sim='camera_range_noise', option='camera-range-noise')
+    camera_colour_noise: float = setting(
+        _NOISE.colour_flip_prob, 'camera colour noise: per-bearing probability of a misread '
+        'colour', '[1]', low=0.0, high=1.0, sim='camera_colour_noise',
+        option='camera-colour-noise')
+    proximity_noise: float = setting(
+        ProximityModel().noise_sigma, 'proximity noise: std of the additive activation noise',
+        '[1]', low=0.0, high=1.0, sim='proximity_noise', option='proximity-noise')
+    r_init: float = setting(_WORLD.r_init, 'robots start within this radius of the nest centre '
+                            '(Table 4.1)', '[m]', low=_WORLD.r_nest + _WORLD.r_sbot,
+                            low_open=True, high=20.0, sim='r_init', option='r-init')
+    lockstep: bool = setting(True, 'ROS graph: the sim waits for every command of a step; '
+                             'the flag lets it step on its own clock instead', sim='lockstep',
+                             option='free-running', flag_value=False)
+    stop_on_success: bool = setting(False, 'end the trial at the step the prey is found',
+                                    option='stop-on-success')
+    single_process: bool = setting(False, 'ROS graph: all controller nodes in one process',
+                                   option='single-process')
+    record_sensors: bool = setting(False, 'ROS graph: also record every camera_scan and '
+                                   'proximity', option='record-sensors')
+    real_time_factor: float = setting(1.0, 'free-running: simulated seconds per wall second',
+                                      low=0.01, high=1000.0, sim='real_time_factor',
+                                      option='real-time-factor')
 
     def __post_init__(self) -> None:
         self.validate()
@@ -51,46 +88,20 @@ class TrialSpec:
     # -- validation -------------------------------------------------------------------------
 
     def validate(self) -> None:
-        if self.strategy not in STRATEGIES:
-            raise SpecError(f'strategy must be one of {", ".join(STRATEGIES)}, '
-                            f'not {self.strategy!r}')
-        for name in ('p_expl_to_chain', 'p_chain_to_expl'):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-                raise SpecError(f'{name} must be a probability in [0, 1], not {value!r}')
-        if not isinstance(self.robots, int) or isinstance(self.robots, bool) \
-                or not 1 <= self.robots <= 500:
-            raise SpecError(f'robots must be an integer in 1..500, not {self.robots!r}')
-        if not isinstance(self.prey_distance, (int, float)) \
-                or not math.isfinite(self.prey_distance) or self.prey_distance < 0.0:
-            raise SpecError(f'prey_distance must be >= 0 m (0: no prey), '
-                            f'not {self.prey_distance!r}')
-        world = WorldParams()
-        if not isinstance(self.r_init, (int, float)) or not math.isfinite(self.r_init) \
-                or not world.r_nest + world.r_sbot < self.r_init <= 20.0:
-            raise SpecError(f'r_init must be in ({world.r_nest + world.r_sbot}, 20] m, '
-                            f'not {self.r_init!r}')
-        if 0.0 < self.prey_distance < self.r_init + 0.25:
-            raise SpecError(f'prey_distance {self.prey_distance} m lies inside the start area '
-                            f'(r_init {self.r_init} m); use 0 for no prey or >= '
-                            f'{self.r_init + 0.25} m')
-        if not isinstance(self.duration, (int, float)) or not math.isfinite(self.duration) \
-                or self.duration <= 0.0:
-            raise SpecError(f'duration must be > 0 s, not {self.duration!r}')
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) \
-                or not 0 <= self.seed < 2**63:
-            raise SpecError(f'seed must be an integer in [0, 2^63), not {self.seed!r}')
-        for name in ('camera_range_noise', 'camera_colour_noise', 'proximity_noise'):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-                raise SpecError(f'{name} must be in [0, 1], not {value!r}')
-        for name in ('lockstep', 'stop_on_success', 'single_process', 'record_sensors'):
-            if not isinstance(getattr(self, name), bool):
-                raise SpecError(f'{name} must be true or false, not {getattr(self, name)!r}')
-        if not isinstance(self.real_time_factor, (int, float)) \
-                or not 0.01 <= self.real_time_factor <= 1000.0:
-            raise SpecError(f'real_time_factor must be in [0.01, 1000], '
-                            f'not {self.real_time_factor!r}')
+        """Each field within its bounds, then how they relate; SpecError names the field."""
+        try:
+            check_all(self)
+        except FieldError as exc:
+            raise SpecError(str(exc)) from None
+        check_world(self.robots, self.prey_distance, self.r_init)
+        if self.robots * (self.steps + 1) > MAX_ROBOT_STEPS:
+            raise SpecError(f'robots x steps ({self.robots} x {self.steps + 1}) must be at most '
+                            f'{MAX_ROBOT_STEPS:,}: shorten duration or use fewer robots')
+
+    def sim_parameters(self) -> dict:
+        """The sim node's ROS parameters for this trial, by name."""
+        return {meta.sim_parameter: getattr(self, f.name)
+                for f, meta in settings(TrialSpec) if meta.sim_parameter}
 
     # -- derived ----------------------------------------------------------------------------
 
@@ -125,6 +136,14 @@ class TrialSpec:
         except TypeError as exc:
             raise SpecError(str(exc)) from exc
 
+    @staticmethod
+    def coerce(name: str, value):
+        """A value as a field takes it from YAML: an integer given for a float is a float."""
+        if field_type(_FIELDS[name]) is float and isinstance(value, int) \
+                and not isinstance(value, bool):
+            return float(value)
+        return value
+
     @classmethod
     def from_dict(cls, data: dict, where: str = 'trial specification') -> 'TrialSpec':
         if not isinstance(data, dict):
@@ -134,13 +153,7 @@ class TrialSpec:
         if unknown:
             raise SpecError(f'{where}: unknown field(s) {", ".join(unknown)}; '
                             f'known: {", ".join(known)}')
-        values = {}
-        for name, value in data.items():
-            kind = known[name].type
-            if kind in ('float', float) and isinstance(value, int) \
-                    and not isinstance(value, bool):
-                value = float(value)
-            values[name] = value
+        values = {name: cls.coerce(name, value) for name, value in data.items()}
         try:
             return cls(**values)
         except SpecError as exc:
@@ -190,3 +203,23 @@ def spec_value(spec: Mapping, name: str):
         if isinstance(part, Mapping) and part.get(name) is not None:
             return part[name]
     return None
+
+
+def check_world(robots: int, prey_distance: float, r_init: float,
+                robots_name: str = 'robots') -> None:
+    """A world's robots, prey and start area: each within its TrialSpec bounds, and the prey
+    outside the start area. The sim's reset service checks its requests with this too (its
+    field is robot_count: `robots_name`)."""
+    for name, value in (('robots', robots), ('prey_distance', prey_distance),
+                        ('r_init', r_init)):
+        f = _FIELDS[name]
+        try:
+            check(robots_name if name == 'robots' else name, field_type(f), value, info(f))
+        except FieldError as exc:
+            raise SpecError(str(exc)) from None
+    if 0.0 < prey_distance < r_init + PREY_CLEARANCE:
+        raise SpecError(f'prey_distance {prey_distance} m lies inside the start area (r_init '
+                        f'{r_init} m); use 0 for no prey or >= {r_init + PREY_CLEARANCE} m')
+
+
+_FIELDS = {f.name: f for f in fields(TrialSpec)}

@@ -80,7 +80,7 @@ def test_trial_id_is_a_stable_hash_of_the_full_spec():
 
 @pytest.mark.parametrize('data, message', [
     ({'grid': {'strategy': ['static', 'nope']}}, 'strategy must be one of'),
-    ({'grid': {'p_expl_to_chain': [0.1, 2.0]}}, 'p_expl_to_chain must be a probability'),
+    ({'grid': {'p_expl_to_chain': [0.1, 2.0]}}, 'p_expl_to_chain [1/step] must be in [0, 1]'),
     ({'grid': {'robot': [5]}}, 'unknown field(s) robot'),
     ({'fixed': {'seed': 1}, 'grid': {'seed': [1, 2]}}, 'seed is both fixed and a grid axis'),
     ({'grid': {'seed': {'count': 0}}}, 'seed must be a list of integers'),
