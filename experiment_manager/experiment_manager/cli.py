@@ -50,7 +50,8 @@ def _add_trial(sub) -> None:
                        description='Run one trial and print its score.')
     p.add_argument('--config', help='YAML trial specification; options below override it')
     add_spec_options(p)
-    p.add_argument('--bag', help='bag folder to write (ROS graph); default bags/<name>')
+    p.add_argument('--bag', help='bag folder to write (the ROS graph always writes one, by '
+                   'default bags/<name>; --headless only with this)')
     p.add_argument('--overwrite', action='store_true', help='replace an existing --bag')
     p.add_argument('--headless', action='store_true',
                    help='no ROS: the same trial in one process')

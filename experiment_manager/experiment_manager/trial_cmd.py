@@ -4,11 +4,13 @@ import argparse
 from dataclasses import fields
 import datetime
 import json
+import os
 from pathlib import Path
 import shutil
 import sys
 
 from sbot_core.experiments.trial_spec import SpecError, TrialSpec
+from sbot_core.world.placement import PlacementError
 
 
 def spec_from_args(args: argparse.Namespace) -> TrialSpec:
@@ -17,6 +19,21 @@ def spec_from_args(args: argparse.Namespace) -> TrialSpec:
     changes = {f.name: getattr(args, f.name) for f in fields(TrialSpec)
                if getattr(args, f.name, None) is not None}
     return spec.with_(**changes) if changes else spec
+
+
+def check_start(spec: TrialSpec) -> None:
+    """PlacementError now, not from a running trial, when the robots do not fit r_init."""
+    from sbot_core.world.placement import initial_placement
+    initial_placement(spec.world_params(), spec.robots, spec.seed, spec.prey_distance)
+
+
+def check_bag_path(bag: Path) -> None:
+    """SpecError when a bag cannot be written there (its folder is not a folder we can write)."""
+    parent = bag.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise SpecError(f'--bag {bag}: cannot write there ({parent} is not a writable folder)')
 
 
 def default_bag(spec: TrialSpec) -> Path:
@@ -67,7 +84,10 @@ def print_score(score, spec: TrialSpec, as_json: bool, extra: dict) -> None:
 def main(args: argparse.Namespace) -> int:
     try:
         spec = spec_from_args(args)
-    except SpecError as exc:
+        check_start(spec)
+        if args.bag:
+            check_bag_path(Path(args.bag))
+    except (SpecError, PlacementError) as exc:
         print(f'experiment trial: {exc}', file=sys.stderr)
         return 2
     progress = _Progress(spec.steps, args.progress)
@@ -81,15 +101,22 @@ def main(args: argparse.Namespace) -> int:
 
 def _headless(spec: TrialSpec, args, progress) -> int:
     from sbot_core.experiments.headless import run_headless
-    result = run_headless(spec, record=bool(args.picture),
+    bag = Path(args.bag) if args.bag else None
+    if bag is not None and not _clear(bag, args.overwrite):
+        return 2
+    result = run_headless(spec, record=bool(args.picture or bag),
                           on_step=(lambda k, s: progress(k, spec.steps, s))
                           if args.progress else None)
     progress.close()
     extra = {'mode': 'headless', 'wall_time': round(result.wall_time, 3)}
+    if bag is not None:
+        from sbot_core.experiments.headless_bag import write_trial_bag
+        write_trial_bag(result, bag)
+        extra['bag'] = str(bag)
     if args.picture:
         from experiment_manager.picture import write_picture
         steps, poses, colours = result.record.arrays()
-        out = Path(args.bag + '.png' if args.bag else f'headless_seed{spec.seed}.png')
+        out = bag.with_name(bag.name + '.png') if bag else Path(f'headless_seed{spec.seed}.png')
         write_picture(out, poses[:, :, :2], poses[:, :, 2], colours, result.nest,
                       result.prey, result.score, _title(spec, 'headless'))
         extra['picture'] = str(out)
@@ -100,15 +127,8 @@ def _headless(spec: TrialSpec, args, progress) -> int:
 def _ros(spec: TrialSpec, args, progress) -> int:
     from experiment_manager.ros_trial import run_ros_trial, TrialFailed
     bag = Path(args.bag) if args.bag else default_bag(spec)
-    if bag.exists():
-        if not args.overwrite:
-            print(f'experiment trial: {bag} exists; pass --overwrite or another --bag',
-                  file=sys.stderr)
-            return 2
-        shutil.rmtree(bag)
-        picture = bag.with_name(bag.name + '.png')
-        picture.unlink(missing_ok=True)
-        shutil.rmtree(bag.with_name(bag.name + '_logs'), ignore_errors=True)
+    if not _clear(bag, args.overwrite):
+        return 2
     if not args.json:
         print(f'trial: {spec.robots} s-bots, {spec.strategy}, '
               f'prey {spec.prey_distance:.2f} m' if spec.has_prey else
@@ -134,6 +154,20 @@ def _ros(spec: TrialSpec, args, progress) -> int:
         extra['picture'] = str(out)
     print_score(result.score, spec, args.json, extra)
     return 0
+
+
+def _clear(bag: Path, overwrite: bool) -> bool:
+    """Make room for a new bag (and its picture and logs); False when it exists and may not
+    be replaced."""
+    if bag.exists():
+        if not overwrite:
+            print(f'experiment trial: {bag} exists; pass --overwrite or another --bag',
+                  file=sys.stderr)
+            return False
+        shutil.rmtree(bag)
+    bag.with_name(bag.name + '.png').unlink(missing_ok=True)
+    shutil.rmtree(bag.with_name(bag.name + '_logs'), ignore_errors=True)
+    return True
 
 
 def _title(spec: TrialSpec, what: str) -> str:

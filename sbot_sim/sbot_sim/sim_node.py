@@ -163,11 +163,15 @@ class SimNode(Node):
     def _on_led(self, i: int, msg: LedColour) -> None:
         if i >= self._count:
             return
-        if msg.colour not in (C.NONE, C.BLUE, C.GREEN, C.RED, C.WHITE):
-            self.get_logger().warning(f'sbot_{i}: refused LED colour {msg.colour}',
-                                      throttle_duration_sec=2.0)
-            return
-        self._world.set_led(i, int(msg.colour))
+        if msg.colour not in C.ROBOT_COLOURS:
+            # NONE (LEDs off) too: a robot always shows its state; the camera model has no
+            # body without a colour. Refused, the robot keeps the colour it showed; the step's
+            # answer still counts, so a lock-stepped trial goes on.
+            self.get_logger().warning(
+                f'sbot_{i}: refused LED colour {msg.colour} (a robot shows one of '
+                f'{", ".join(C.NAMES[c] for c in C.ROBOT_COLOURS)})', throttle_duration_sec=2.0)
+        else:
+            self._world.set_led(i, int(msg.colour))
         self._robot_io[i]['led_step'] = int(msg.step)
 
     def _on_reset(self, request, response):

@@ -140,11 +140,14 @@ def test_lockstep_publishes_steps_on_commands_clips_and_refuses(ros_ctx, tmp_pat
         toggler, nan_robot = [i for i in range(3) if i != mover]
         led_of = {}
         nan_step = None   # set once everyone answers
+        refused_led = (LedColour.NONE, 42)   # LEDs off and no colour at all
 
         def answer(i, step):
             if i == mover:
                 return 1.0, 1.0, LedColour.WHITE
             if i == toggler:
+                if nan_step is not None and step in (nan_step + 3, nan_step + 4):
+                    return 0.0, 0.0, refused_led[step - nan_step - 3]   # refused, not fatal
                 led_of[step] = LedColour.BLUE if step % 2 else LedColour.RED
                 return 0.0, 0.0, led_of[step]
             if step == nan_step:
@@ -173,10 +176,13 @@ def test_lockstep_publishes_steps_on_commands_clips_and_refuses(ros_ctx, tmp_pat
         clock = sorted(c for c in set(probe.clocks) if c >= start_step * STEP_NS)
         assert {s.step * STEP_NS for s in run} <= set(clock)
         assert all(b - a == STEP_NS for a, b in zip(clock, clock[1:])), clock
-        # The LED sent for step k is what the state of step k + 1 shows.
+        # The LED sent for step k is what the state of step k + 1 shows; a refused colour
+        # leaves the one shown before.
         for s in run:
             if s.step - 1 in led_of:
                 assert s.robots[toggler].colour == led_of[s.step - 1], s.step
+            elif s.step - 1 in (nan_step + 3, nan_step + 4):
+                assert s.robots[toggler].colour == led_of[nan_step + 2], s.step
         assert {s.robots[toggler].colour for s in run} == {LedColour.BLUE, LedColour.RED}
         # 1 m/s is clipped to v_max: at most v_max * t_control per step (straight ahead).
         moves = [math.hypot(b.robots[mover].x - a.robots[mover].x,
@@ -198,6 +204,7 @@ def test_lockstep_publishes_steps_on_commands_clips_and_refuses(ros_ctx, tmp_pat
         assert any(f'sbot_{nan_robot} step {nan_step}' in f for f in probe.faults), probe.faults
         text = log.read_text()
         assert f'sbot_{nan_robot}: refused non-finite wheel speeds' in text
+        assert f'sbot_{toggler}: refused LED colour 0' in text
         assert f'sbot_{mover}: wheel speeds' in text and 'clipped' in text
 
         # Every robot's sensors were published for every step, and look like the s-bot's.

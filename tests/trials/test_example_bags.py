@@ -42,7 +42,7 @@ def test_score_cli_scores_both_and_reports_a_bad_bag(tmp_path):
                           str(EXAMPLES / 'goal_search_success'), str(bogus),
                           str(EXAMPLES / 'goal_search_failure'), '--json'],
                          capture_output=True, text=True, timeout=120)
-    assert out.returncode == 1
+    assert out.returncode == 2
     rows = [json.loads(line) for line in out.stdout.splitlines()]
     assert [r['success'] for r in rows] == [True, False]
     assert str(bogus) in out.stderr

@@ -663,7 +663,7 @@ static int
 proximity_valid(const Py_buffer *angles, const Py_buffer *activations)
 {
     const Py_ssize_t m = angles->shape[0];
-    if (activations->shape[0] != m || angles->itemsize != activations->itemsize) {
+    if (m == 0 || activations->shape[0] != m || angles->itemsize != activations->itemsize) {
         return 0;
     }
     for (Py_ssize_t j = 0; j < m; j++) {

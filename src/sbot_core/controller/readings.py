@@ -129,7 +129,7 @@ class ProximityReading:
                 f'proximity has {len(self.angles)} angles but {len(self.activations)} '
                 'activations')
         if len(self.angles) == 0:
-            return
+            raise InvalidReading('proximity has no sensors: collision avoidance would be blind')
         a, b = np.asarray(self.activations), np.asarray(self.angles)
         if a.dtype == np.float32 and b.dtype == np.float32:
             # The message's types, a few values: Python floats are quicker than numpy here. A

@@ -34,5 +34,23 @@ def score_series(series: SwarmSeries, params: ScoringParams | None = None,
 
 def score_bag(bag_path, params: ScoringParams | None = None, t_exp: float | None = None,
               seed: int | None = None, strategy: str | None = None) -> TrialScore:
-    """Read a bag's /sim/swarm_state and score the trial (SPEC section 7)."""
+    """Read a bag's /sim/swarm_state and score the trial (docs/design.md, scoring)."""
     return score_series(read_swarm_states(bag_path), params, t_exp, seed, strategy)
+
+
+def recorded_steps(series: SwarmSeries) -> tuple[bool, int, int | None]:
+    """(complete, last step, planned last step): a bag is partial when its trial stopped (was
+    killed, say) before the step its specification plans and not because it stopped at
+    success. The planned step is None when the bag does not say how long the trial was."""
+    last = int(series.steps[-1]) if len(series) else -1
+    spec = series.spec
+    duration = spec_value(spec, 'duration')
+    if not isinstance(duration, (int, float)) or isinstance(duration, bool) \
+            or not math.isfinite(duration) or duration <= 0:
+        return True, last, None
+    planned = int(round(duration / ScoringParams.from_mapping(spec).t_control))
+    if last >= planned:
+        return True, last, planned
+    stopped_at_success = bool(spec_value(spec, 'stop_on_success')) and series.trial_has_prey \
+        and score_series(series).success
+    return stopped_at_success, last, planned

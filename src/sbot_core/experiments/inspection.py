@@ -334,7 +334,8 @@ def timeline_from_arrays(steps: Iterable[int], poses, colours_, names=None, stat
                          conditions=None, nest=(0.0, 0.0), t_control: float = 0.1,
                          spec: dict | None = None) -> Timeline:
     """A Timeline from plain arrays (poses (T, N, 2 or 3)); states/conditions may cover one
-    step fewer (the last step was not answered) and are padded with UNKNOWN/NONE."""
+    step fewer (the last step was not answered): the state then carries on, as a bag's statuses
+    are read (bags.series), and the condition is NONE."""
     steps = np.asarray(list(steps), dtype=np.int64)
     positions = np.asarray(poses, dtype=np.float64)[:, :, :2]
     cols = np.asarray(colours_, dtype=np.uint8)
@@ -345,9 +346,14 @@ def timeline_from_arrays(steps: Iterable[int], poses, colours_, names=None, stat
         if array is None:
             return None
         array = np.asarray(array, dtype=np.uint8).reshape(-1, n)
-        if len(array) < t_steps:
-            array = np.concatenate([array, np.full((t_steps - len(array), n), fill, np.uint8)])
+        missing = t_steps - len(array)
+        if missing > 0:
+            if fill is None and len(array):          # a state carries on
+                rows = np.repeat(array[-1:], missing, axis=0)
+            else:
+                rows = np.full((missing, n), UNKNOWN if fill is None else fill, np.uint8)
+            array = np.concatenate([array, rows])
         return array[:t_steps]
 
-    return Timeline(steps, positions, cols, names, tuple(nest), padded(states, UNKNOWN),
+    return Timeline(steps, positions, cols, names, tuple(nest), padded(states, None),
                     padded(conditions, Condition.NONE), float(t_control), dict(spec or {}))

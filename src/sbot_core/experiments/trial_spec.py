@@ -149,6 +149,8 @@ class TrialSpec:
         if not isinstance(data, dict):
             raise SpecError(f'{where}: expected a mapping of fields, got {type(data).__name__}')
         known = {f.name: f for f in fields(cls)}
+        if not_names := [k for k in data if not isinstance(k, str)]:
+            raise SpecError(f'{where}: field names must be text, not {not_names[0]!r}')
         unknown = sorted(set(data) - set(known))
         if unknown:
             raise SpecError(f'{where}: unknown field(s) {", ".join(unknown)}; '
@@ -163,9 +165,17 @@ class TrialSpec:
     def from_yaml(cls, path: str | Path) -> 'TrialSpec':
         path = Path(path)
         try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except (OSError, yaml.YAMLError) as exc:
-            raise SpecError(f'{path}: cannot read the trial specification: {exc}') from None
+            data = yaml.safe_load(path.read_bytes().decode('utf-8')) or {}
+        except OSError as exc:
+            raise SpecError(f'{path}: cannot read the trial specification: '
+                            f'{exc.strerror or exc}') from None
+        except UnicodeDecodeError as exc:
+            raise SpecError(f'{path}: not UTF-8 text (byte {exc.start})') from None
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, 'problem_mark', None)
+            where = f':{mark.line + 1}:{mark.column + 1}' if mark is not None else ''
+            problem = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
+            raise SpecError(f'{path}{where}: not valid YAML: {problem}') from None
         return cls.from_dict(data, where=str(path))
 
 

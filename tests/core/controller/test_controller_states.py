@@ -614,6 +614,8 @@ def _bad_inputs():
     yield 'prox length', good_cam, ProximityReading(PROX_ANGLES[:15], np.zeros(16))
     yield 'prox nan', good_cam, ProximityReading(PROX_ANGLES, np.full(16, np.nan))
     yield 'prox range', good_cam, ProximityReading(PROX_ANGLES, np.full(16, 2.0))
+    yield 'no sensors', good_cam, ProximityReading(np.zeros(0, np.float32),
+                                                   np.zeros(0, np.float32))
     yield 'colour code', replace(good_cam, colours=np.full(360, 9, np.uint8)), good_prox
     yield 'not arrays', replace(good_cam, ranges=None), good_prox
     yield 'none', None, None

@@ -31,6 +31,8 @@ def plain_camera_check(cam: CameraReading) -> str | None:
 def plain_proximity_check(prox: ProximityReading) -> str | None:
     if len(prox.angles) != len(prox.activations):
         return 'length'
+    if len(prox.angles) == 0:
+        return 'proximity has no sensors: collision avoidance would be blind'
     values = [float(a) for a in prox.activations]
     if not all(math.isfinite(v) for v in values + [float(b) for b in prox.angles]):
         return 'proximity contains NaN or infinite values'

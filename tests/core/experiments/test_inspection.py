@@ -4,7 +4,7 @@ import numpy as np
 
 from sbot_core import colours as C
 from sbot_core.experiments.headless import run_headless, timeline
-from sbot_core.experiments.inspection import inspect, format_report, timeline_from_arrays, UNKNOWN
+from sbot_core.experiments.inspection import inspect, format_report, timeline_from_arrays
 from sbot_core.controller.states import Condition, State
 from sbot_core.experiments.trial_spec import TrialSpec
 
@@ -62,7 +62,7 @@ def test_events_come_from_the_conditions_when_statuses_are_there():
     conditions = [[Condition.JOINED], [Condition.NONE], [Condition.LINK_LOST]]
     t = timeline_from_arrays(range(4), [[(0.52, 0.0)]] * 4, cols, states=states,
                              conditions=conditions)
-    assert t.states[-1, 0] == UNKNOWN                # the last step was not answered
+    assert t.states[-1, 0] == State.BACKWARD_EXPLORER   # not answered: the state carries on
     ins = inspect(t)
     assert [(e.step, e.kind, e.condition, e.colour_before, e.colour_after)
             for e in ins.events] == [(0, 'joined', 1, W, B), (2, 'link lost', 10, B, W)]
