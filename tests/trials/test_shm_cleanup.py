@@ -1,39 +1,99 @@
-"""Left-over Fast DDS shared-memory segments: the dead ones go, the live and young ones stay."""
+"""Left-over Fast DDS shared-memory files: the dead ones go, the live and young ones stay, and
+processes killed again and again leave nothing behind in /dev/shm."""
 
 import fcntl
 import os
+import subprocess
+import sys
 import time
 
-from experiment_manager.shm_cleanup import remove_zombie_segments
+import pytest
+
+from experiment_manager.shm_cleanup import remove_zombie_segments, SHM_DIR
 
 
-def _segment(directory, name: str, age_s: float) -> tuple:
+def _files(directory, name: str, age_s: float, port: bool = False) -> list:
     segment, lock = directory / name, directory / f'{name}_el'
     segment.write_bytes(b'\0' * 64)
     lock.touch()
+    files = [segment, lock]
+    if port:
+        files.append(directory / f'sem.{name}_mutex')
+        files[-1].touch()
     old = time.time() - age_s
-    os.utime(lock, (old, old))
-    return segment, lock
+    for path in files:
+        os.utime(path, (old, old))
+    return files
 
 
-def test_only_old_segments_whose_lock_nobody_holds_are_removed(tmp_path):
-    dead = _segment(tmp_path, 'fastrtps_port7001', age_s=120)
-    live = _segment(tmp_path, 'fastrtps_port7002', age_s=120)
-    young = _segment(tmp_path, 'fastrtps_0123456789abcdef', age_s=1)
+def test_only_old_files_whose_lock_nobody_holds_are_removed(tmp_path):
+    dead = _files(tmp_path, 'fastrtps_port7001', age_s=120, port=True)
+    live = _files(tmp_path, 'fastrtps_port7002', age_s=120, port=True)
+    young = _files(tmp_path, 'fastrtps_0123456789abcdef', age_s=1)
+    lockless = _files(tmp_path, 'fastrtps_port7003', age_s=120, port=True)
+    lockless[1].unlink()                         # an older clean-up took only the lock
     other = tmp_path / 'sem.mp-unrelated'
     other.touch()
     holder = os.open(live[1], os.O_RDWR)
     fcntl.flock(holder, fcntl.LOCK_EX)          # a live Fast DDS process holds its lock
     try:
-        assert remove_zombie_segments(tmp_path) == 1
+        assert remove_zombie_segments(tmp_path) == 5     # dead: 3 files, lockless: 2
     finally:
         os.close(holder)
-    assert not dead[0].exists() and not dead[1].exists()
-    assert live[0].exists() and live[1].exists()
-    assert young[0].exists() and young[1].exists()
-    assert other.exists()
-    assert remove_zombie_segments(tmp_path, min_age_s=0.0) == 2   # now nobody holds them
+    assert not any(p.exists() for p in dead + lockless)
+    assert all(p.exists() for p in live + young) and other.exists()
+    assert remove_zombie_segments(tmp_path, min_age_s=0.0) == 5   # now nobody holds them
 
 
 def test_a_missing_directory_is_nothing_to_clean(tmp_path):
     assert remove_zombie_segments(tmp_path / 'absent') == 0
+
+
+NODE = (
+    'import time, rclpy\n'
+    'from std_msgs.msg import String\n'
+    'rclpy.init()\n'
+    'node = rclpy.create_node("shm_probe")\n'
+    'node.create_publisher(String, "shm_probe", 10)\n'
+    'print("up", flush=True)\n'
+    'time.sleep(60)\n')
+
+
+@pytest.mark.skipif(not SHM_DIR.is_dir(), reason='no /dev/shm')
+def test_processes_killed_again_and_again_leave_nothing_in_dev_shm(ros_domain):
+    """Each SIGKILLed Fast DDS process leaves its ports, mutexes and segments; the clean-up
+    (the vendor's `fastdds shm clean` here) removes every one of them, every time."""
+    left = set()
+    for _ in range(4):
+        before = set(os.listdir(SHM_DIR))
+        proc = subprocess.Popen([sys.executable, '-c', NODE], stdout=subprocess.PIPE,
+                                text=True)
+        try:
+            assert proc.stdout.readline().strip() == 'up'
+            time.sleep(0.5)
+            created = {n for n in set(os.listdir(SHM_DIR)) - before if 'fastrtps_' in n}
+        finally:
+            proc.kill()
+            proc.wait(timeout=10)
+        assert len(created) >= 4, created        # ports, their locks and mutexes, segments
+        remove_zombie_segments(min_age_s=0.0)
+        # Other processes on the machine may have made some of these files meanwhile: what
+        # stays must belong to a lock a live process holds.
+        left |= {name for name in created & set(os.listdir(SHM_DIR)) if not _held(name)}
+    assert not left, sorted(left)
+
+
+def _held(name: str) -> bool:
+    """Whether the lock of a Fast DDS file's port or segment is held by a live process."""
+    base = name.removeprefix('sem.').removesuffix('_mutex').removesuffix('_el')
+    try:
+        fd = os.open(SHM_DIR / f'{base}_el', os.O_RDWR)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+    return False
