@@ -19,6 +19,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sbot_core.bags.recorder import BagRecorder
+from sbot_core.command_watch import CommandWatch, Endpoint
 from sbot_core.bags.swarm_state_cdr import clock_ns, swarm_state_step
 from std_msgs.msg import String, UInt64
 import swarm_interfaces.msg as sm
@@ -29,10 +30,14 @@ RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
+#: Bag topic of the intruders the recorder itself saw (written, not subscribed).
+INTRUDERS_TOPIC = '/recorder/intruders'
+#: [s] How often the publishers of the command topics are looked at (wall time).
+WATCH_PERIOD_S = 0.5
 #: [s] Period of the /recorder/unmatched report.
 UNMATCHED_PERIOD_S = 0.25
 #: Recorded topics whose publisher may come only later (a fault): not counted as unmatched.
-OPTIONAL_TOPICS = frozenset({'/sim/faults'})
+OPTIONAL_TOPICS = frozenset({'/sim/faults', '/sim/intruders'})
 
 
 def trial_topics(robot_count: int, record_sensors: bool) -> dict:
@@ -41,6 +46,7 @@ def trial_topics(robot_count: int, record_sensors: bool) -> dict:
         '/clock': (Clock, 'rosgraph_msgs/msg/Clock'),
         '/sim/swarm_state': (sm.SwarmState, 'swarm_interfaces/msg/SwarmState'),
         '/sim/faults': (String, 'std_msgs/msg/String'),
+        '/sim/intruders': (String, 'std_msgs/msg/String'),
     }
     for i in range(robot_count):
         ns = f'/sbot_{i}'
@@ -75,7 +81,13 @@ class RecorderNode(Node):
             raise SystemExit(f'recorder: cannot read spec_file {spec_file}: {exc}') from None
         topics = trial_topics(count, bool(self.get_parameter('record_sensors').value))
         self._bag = BagRecorder()
-        self._bag.open(bag, {t: name for t, (_, name) in topics.items()}, metadata=spec or {})
+        self._bag.open(bag, {**{t: name for t, (_, name) in topics.items()},
+                             INTRUDERS_TOPIC: 'std_msgs/msg/String'}, metadata=spec or {})
+        # The recorder watches the command topics too (command_watch.py) and writes what it
+        # finds into the bag itself: a record of intruders that needs no other node.
+        self._watch = CommandWatch(count)
+        self._string = self._bag.typestore.types['std_msgs/msg/String']
+        self.create_timer(WATCH_PERIOD_S, self._watch_commands)
         self.messages = 0
         self._sim_ns = None
         # The last SwarmState step written, so a trial manager knows when the bag holds the
@@ -118,6 +130,15 @@ class RecorderNode(Node):
             step = swarm_state_step(data)
             if step is not None:
                 self._progress_pub.publish(UInt64(data=step))
+
+    def _watch_commands(self) -> None:
+        for topic in self._watch.topics:
+            publishers = [Endpoint(p.node_name, p.node_namespace, bytes(p.endpoint_gid).hex())
+                          for p in self.get_publishers_info_by_topic(topic)]
+            for intruder in self._watch.update(topic, publishers, self.messages):
+                self.get_logger().error(f'intruder on {topic}: {intruder.reason}')
+                self._bag.write(INTRUDERS_TOPIC, self._sim_ns if self._sim_ns is not None
+                                else time.time_ns(), self._string(data=intruder.to_json()))
 
     def close(self) -> None:
         self._bag.close()

@@ -19,6 +19,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sbot_core import colours as C
+from sbot_core.command_watch import CommandWatch, Endpoint
 from sbot_core.controller.readings import WheelCommand
 from sbot_core.experiments.trial_spec import check_world, TrialSpec
 from sbot_core.fields import check, field_type, info, ros_descriptor, settings
@@ -35,6 +36,8 @@ from visualization_msgs.msg import MarkerArray
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 #: A deep history, so a recorder or manager that falls behind for a while loses no step.
 STATE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+#: [s] How often the publishers of the command topics are looked at (wall time).
+WATCH_PERIOD_S = 0.5
 _SEED_FIELD = next(f for f in fields(TrialSpec) if f.name == 'seed')
 
 
@@ -94,6 +97,10 @@ class SimNode(Node):
         self._state_pub = self.create_publisher(SwarmState, '/sim/swarm_state', STATE_QOS)
         self._marker_pub = self.create_publisher(MarkerArray, '/sim/markers', 10)
         self._fault_pub = self.create_publisher(String, '/sim/faults', RELIABLE)
+        # Publishers of the robots' commands other than their controllers (command_watch.py).
+        self._intruder_pub = self.create_publisher(String, '/sim/intruders', RELIABLE)
+        self._watch = None
+        self.create_timer(WATCH_PERIOD_S, self._watch_commands)
         self.create_service(ResetWorld, '/sim/reset_world', self._on_reset)
         self._started = not bool(g('start_paused').value)
         self.create_service(Trigger, '/sim/start', self._on_start)
@@ -115,6 +122,7 @@ class SimNode(Node):
         while len(self._robot_io) < robot_count:
             self._robot_io.append(self._make_robot_io(len(self._robot_io)))
         self._count = robot_count
+        self._watch = CommandWatch(robot_count)
         self._wheels = [WheelCommand.stop() for _ in range(robot_count)]
         self._cmd_time = [time.monotonic()] * robot_count
         self._faults = [False] * robot_count
@@ -173,6 +181,17 @@ class SimNode(Node):
         else:
             self._world.set_led(i, int(msg.colour))
         self._robot_io[i]['led_step'] = int(msg.step)
+
+    def _watch_commands(self) -> None:
+        """Flag every publisher of a robot's commands that is not its controller."""
+        step = self._world.step_index if self._world is not None else 0
+        for topic in self._watch.topics:
+            publishers = [Endpoint(p.node_name, p.node_namespace, bytes(p.endpoint_gid).hex())
+                          for p in self.get_publishers_info_by_topic(topic)]
+            for intruder in self._watch.update(topic, publishers, step):
+                self.get_logger().error(f'intruder on {topic} at step {step}: '
+                                        f'{intruder.reason} (gid {intruder.endpoint.gid})')
+                self._intruder_pub.publish(String(data=intruder.to_json()))
 
     def _on_reset(self, request, response):
         try:

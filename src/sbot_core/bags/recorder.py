@@ -121,6 +121,11 @@ class BagRecorder:
                 and time.monotonic() - self._last_flush >= self.flush_interval_s:
             self.flush()
 
+    @property
+    def typestore(self):
+        """The rosbags typestore the bag's messages are serialized with (once open)."""
+        return self._typestore
+
     def write(self, topic: str, timestamp_ns: int, message) -> None:
         """Serialize a rosbags message object and record it (tests, headless runs)."""
         msgtype = self._connections[topic].msgtype if topic in self._connections else None
