@@ -1,6 +1,12 @@
-"""The core's compiled kernels; everything else is in pyproject.toml."""
+"""The ROS-free core, a Python package with three C extensions.
 
-from setuptools import Extension, setup
+Built by `pip install src` (what a headless Dask worker needs) or by colcon as the ament_python
+package `sbot_core` (package.xml): both compile the extensions.
+"""
+
+from setuptools import Extension, find_packages, setup
+
+package_name = 'sbot_core'
 
 #: No fused multiply-add: every product and sum rounded as numpy and Python round it
 #: (bit-identical to the references the tests compare against).
@@ -16,6 +22,22 @@ def extension(name: str) -> Extension:
                      include_dirs=['include'], extra_compile_args=COMPILE_ARGS)
 
 
-setup(ext_modules=[extension('sbot_core.world._camera'),
-                   extension('sbot_core.controller._perception'),
-                   extension('sbot_core.controller._control')])
+setup(
+    name=package_name,
+    version='0.1.0',
+    description='ROS-free core of the s-bot chain-formation stack: controller, world, sensors, '
+                'scoring, bags, experiments.',
+    license='Apache-2.0',
+    maintainer='Swarm chain-formation team',
+    maintainer_email='swarm@example.org',
+    packages=find_packages(include=['sbot_core', 'sbot_core.*']),
+    install_requires=['numpy', 'pybullet', 'pyyaml', 'rosbags'],
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    ext_modules=[extension('sbot_core.world._camera'),
+                 extension('sbot_core.controller._perception'),
+                 extension('sbot_core.controller._control')],
+    zip_safe=False,
+)
