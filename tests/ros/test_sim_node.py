@@ -217,11 +217,13 @@ def test_lockstep_publishes_steps_on_commands_clips_and_refuses(ros_ctx, tmp_pat
             assert scan.range_max == pytest.approx(0.5)
             assert scan.header.frame_id == f'sbot_{i}/base_link'
             assert len(probe.proximity[i][-1].activations) == 16
-        # Markers: nest, three robots in their LED colours, three headings (no prey).
+        # Markers: first a DELETEALL (a viewer shows this step's markers only), then the nest,
+        # three robots in their LED colours, three headings (no prey).
         assert probe.markers, 'no /sim/markers'
         m = probe.markers[-1]
+        assert m.markers[0].action == m.markers[0].DELETEALL
         by_ns = {}
-        for marker in m.markers:
+        for marker in m.markers[1:]:
             by_ns.setdefault(marker.ns, []).append(marker)
         assert sorted((ns, len(v)) for ns, v in by_ns.items()) == [
             ('headings', 3), ('nest', 1), ('sbots', 3)]
