@@ -12,17 +12,21 @@ from pathlib import Path
 import signal
 import time
 
+from geometry_msgs.msg import PoseArray
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import (
+    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
 from rosgraph_msgs.msg import Clock
 from sbot_core.bags.recorder import BagRecorder
 from sbot_core.command_watch import CommandWatch, Endpoint
 from sbot_core.bags.swarm_state_cdr import clock_ns, swarm_state_step
 from std_msgs.msg import String, UInt64
 import swarm_interfaces.msg as sm
+from visualization_msgs.msg import MarkerArray
 import yaml
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -37,7 +41,7 @@ WATCH_PERIOD_S = 0.5
 #: [s] Period of the /recorder/unmatched report.
 UNMATCHED_PERIOD_S = 0.25
 #: Recorded topics whose publisher may come only later (a fault): not counted as unmatched.
-OPTIONAL_TOPICS = frozenset({'/sim/faults', '/sim/intruders'})
+OPTIONAL_TOPICS = frozenset({'/sim/faults', '/sim/intruders', '/sim/markers', '/sim/poses'})
 
 
 def trial_topics(robot_count: int, record_sensors: bool) -> dict:
@@ -47,6 +51,8 @@ def trial_topics(robot_count: int, record_sensors: bool) -> dict:
         '/sim/swarm_state': (sm.SwarmState, 'swarm_interfaces/msg/SwarmState'),
         '/sim/faults': (String, 'std_msgs/msg/String'),
         '/sim/intruders': (String, 'std_msgs/msg/String'),
+        '/sim/markers': (MarkerArray, 'visualization_msgs/msg/MarkerArray'),
+        '/sim/poses': (PoseArray, 'geometry_msgs/msg/PoseArray'),
     }
     for i in range(robot_count):
         ns = f'/sbot_{i}'
@@ -82,7 +88,8 @@ class RecorderNode(Node):
         topics = trial_topics(count, bool(self.get_parameter('record_sensors').value))
         self._bag = BagRecorder()
         self._bag.open(bag, {**{t: name for t, (_, name) in topics.items()},
-                             INTRUDERS_TOPIC: 'std_msgs/msg/String'}, metadata=spec or {})
+                             INTRUDERS_TOPIC: 'std_msgs/msg/String'}, metadata=spec or {},
+                       qos_of=self._offered_qos)
         # The recorder watches the command topics too (command_watch.py) and writes what it
         # finds into the bag itself: a record of intruders that needs no other node.
         self._watch = CommandWatch(count)
@@ -131,6 +138,10 @@ class RecorderNode(Node):
             if step is not None:
                 self._progress_pub.publish(UInt64(data=step))
 
+    def _offered_qos(self, topic: str) -> list[Qos]:
+        """What the topic's publishers offer, as rosbag2 records it (for `ros2 bag play`)."""
+        return [qos_of_profile(p.qos_profile) for p in self.get_publishers_info_by_topic(topic)]
+
     def _watch_commands(self) -> None:
         for topic in self._watch.topics:
             publishers = [Endpoint(p.node_name, p.node_namespace, bytes(p.endpoint_gid).hex())
@@ -142,6 +153,21 @@ class RecorderNode(Node):
 
     def close(self) -> None:
         self._bag.close()
+
+
+def qos_of_profile(profile) -> Qos:
+    """An rclpy QoSProfile as a rosbags Qos (the enum values are rmw's, the same in both)."""
+    def duration(d) -> QosTime:
+        nanoseconds = d.nanoseconds
+        return QosTime(sec=nanoseconds // 1_000_000_000, nsec=nanoseconds % 1_000_000_000)
+
+    return Qos(history=QosHistory(int(profile.history)), depth=int(profile.depth),
+               reliability=QosReliability(int(profile.reliability)),
+               durability=QosDurability(int(profile.durability)),
+               deadline=duration(profile.deadline), lifespan=duration(profile.lifespan),
+               liveliness=QosLiveliness(int(profile.liveliness)),
+               liveliness_lease_duration=duration(profile.liveliness_lease_duration),
+               avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions))
 
 
 def main(args=None) -> None:

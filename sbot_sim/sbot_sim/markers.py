@@ -1,8 +1,15 @@
-"""/sim/markers: the world as RViz2 or Foxglove draw it (robots in their LED colours)."""
+"""What a viewer draws without our package: /sim/markers (the nest, the prey and the robots in
+their LED colours, for RViz2 and Foxglove) and /sim/poses (geometry_msgs/PoseArray), both in
+the `world` frame.
+
+Every MarkerArray begins with a DELETEALL, so a viewer shows exactly this step's markers (after
+a reset to fewer robots the old ones go).
+"""
 
 import math
 
 from builtin_interfaces.msg import Duration
+from geometry_msgs.msg import Pose, PoseArray
 from sbot_core import colours as C
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
@@ -34,6 +41,10 @@ def _cylinder(mid: int, ns: str, x: float, y: float, radius: float, height: floa
 def world_markers(stamp, poses, colours, nest, prey, r_sbot: float, height: float,
                   r_nest: float, r_prey: float) -> MarkerArray:
     out = MarkerArray()
+    clear = Marker(action=Marker.DELETEALL)
+    clear.header.frame_id = 'world'
+    clear.header.stamp = stamp
+    out.markers.append(clear)
     out.markers.append(_cylinder(0, 'nest', nest[0], nest[1], r_nest, 0.08, C.NEST, stamp))
     if prey is not None:
         out.markers.append(_cylinder(0, 'prey', prey[0], prey[1], r_prey, 0.08, C.PREY, stamp))
@@ -50,4 +61,18 @@ def world_markers(stamp, poses, colours, nest, prey, r_sbot: float, height: floa
         heading.scale.x, heading.scale.y, heading.scale.z = r_sbot * 1.5, 0.012, 0.012
         heading.color = rgba(C.NONE)
         out.markers.append(heading)
+    return out
+
+
+def world_poses(stamp, poses) -> PoseArray:
+    """Every robot's pose in `world` (z at half the body height is left to the viewer)."""
+    out = PoseArray()
+    out.header.frame_id = 'world'
+    out.header.stamp = stamp
+    for x, y, yaw in poses:
+        pose = Pose()
+        pose.position.x, pose.position.y = float(x), float(y)
+        pose.orientation.z = math.sin(float(yaw) / 2.0)
+        pose.orientation.w = math.cos(float(yaw) / 2.0)
+        out.poses.append(pose)
     return out

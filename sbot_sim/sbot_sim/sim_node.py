@@ -12,7 +12,9 @@ from dataclasses import fields
 import math
 import time
 
+from geometry_msgs.msg import PoseArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -26,7 +28,7 @@ from sbot_core.fields import check, field_type, info, ros_descriptor, settings
 from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 from sbot_core.world.world import World
 from sbot_sim.conversions import camera_msg, proximity_msg, swarm_state_msg, time_msg
-from sbot_sim.markers import world_markers
+from sbot_sim.markers import world_markers, world_poses
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from swarm_interfaces.msg import CameraScan, LedColour, Proximity, SwarmState, WheelSpeeds
@@ -41,14 +43,21 @@ WATCH_PERIOD_S = 0.5
 _SEED_FIELD = next(f for f in fields(TrialSpec) if f.name == 'seed')
 
 
-def _double(lo: float, hi: float, text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, floating_point_range=[
-        FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+#: Parameters a running sim applies (_on_set_parameters); every other one is read-only, as it
+#: shapes the world or the start-up (robot_count, seed, prey_distance: use /sim/reset_world).
+LIVE_PARAMETERS = frozenset({'real_time_factor', 'command_timeout', 'retry_interval',
+                             'markers_every'})
 
 
-def _int(lo: int, hi: int, text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, integer_range=[
-        IntegerRange(from_value=lo, to_value=hi, step=1)])
+def _double(lo: float, hi: float, text: str, name: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, read_only=name not in LIVE_PARAMETERS,
+                               floating_point_range=[
+                                   FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+
+
+def _int(lo: int, hi: int, text: str, name: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, read_only=name not in LIVE_PARAMETERS,
+                               integer_range=[IntegerRange(from_value=lo, to_value=hi, step=1)])
 
 
 class SimNode(Node):
@@ -60,25 +69,32 @@ class SimNode(Node):
         defaults = TrialSpec()
         for f, meta in settings(TrialSpec):
             if meta.sim_parameter:
-                d(meta.sim_parameter, getattr(defaults, f.name),
-                  ros_descriptor(meta.sim_parameter, field_type(f), meta))
-        d('command_timeout', 10.0, _double(0.01, 3600.0,
-          'lock-step: wall time to wait for a robot\'s command before its wheels stop [s]'))
-        d('retry_interval', 0.5, _double(0.01, 3600.0,
-          'lock-step: re-send a silent robot\'s sensors after this wall time [s]'))
+                name = meta.sim_parameter
+                d(name, getattr(defaults, f.name), ros_descriptor(
+                    name, field_type(f), meta, read_only=name not in LIVE_PARAMETERS))
+        d('command_timeout', 10.0, _double(
+            0.01, 3600.0, 'lock-step: wall time to wait for a robot\'s command before its wheels '
+            'stop [s]', 'command_timeout'))
+        d('retry_interval', 0.5, _double(
+            0.01, 3600.0, 'lock-step: re-send a silent robot\'s sensors after this wall time [s]',
+            'retry_interval'))
         d('startup_timeout', 60.0, _double(
             0.0, 3600.0, 'lock-step: wall time to wait for every controller to connect, and '
-            'for the first step\'s commands [s]'))
+            'for the first step\'s commands [s]', 'startup_timeout'))
         d('start_paused', False, ParameterDescriptor(
-            description='do not step until /sim/start is called (lets a trial manager make '
-                        'sure its recorder hears step 0)'))
+            read_only=True, description='do not step until /sim/start is called (lets a trial '
+            'manager make sure its recorder hears step 0)'))
         d('state_subscribers', 0, _int(
             0, 1000, 'before step 0, wait (up to startup_timeout) until this many subscriptions '
-            'are matched to /sim/swarm_state (a trial\'s recorder and manager)'))
-        d('max_steps', 0, _int(0, 2**62, 'stop stepping after this many steps; 0: never'))
-        d('markers_every', 5, _int(0, 1000000, 'publish /sim/markers every N steps; 0: never'))
-        d('physics_substeps', WorldParams().physics_substeps, _int(1, 100,
-          'pybullet steps per control step'))
+            'are matched to /sim/swarm_state (a trial\'s recorder and manager)',
+            'state_subscribers'))
+        d('max_steps', 0, _int(0, 2**62, 'stop stepping after this many steps; 0: never',
+                               'max_steps'))
+        d('markers_every', 5, _int(0, 1000000, 'publish /sim/markers and /sim/poses every N '
+                                   'steps; 0: never', 'markers_every'))
+        d('physics_substeps', WorldParams().physics_substeps, _int(
+            1, 100, 'pybullet steps per control step', 'physics_substeps'))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         g = self.get_parameter
         self._lockstep = bool(g('lockstep').value)
         self._command_timeout = float(g('command_timeout').value)
@@ -96,6 +112,7 @@ class SimNode(Node):
         self._clock_pub = self.create_publisher(Clock, '/clock', 10)
         self._state_pub = self.create_publisher(SwarmState, '/sim/swarm_state', STATE_QOS)
         self._marker_pub = self.create_publisher(MarkerArray, '/sim/markers', 10)
+        self._poses_pub = self.create_publisher(PoseArray, '/sim/poses', 10)
         self._fault_pub = self.create_publisher(String, '/sim/faults', RELIABLE)
         # Publishers of the robots' commands other than their controllers (command_watch.py).
         self._intruder_pub = self.create_publisher(String, '/sim/intruders', RELIABLE)
@@ -182,6 +199,22 @@ class SimNode(Node):
             self._world.set_led(i, int(msg.colour))
         self._robot_io[i]['led_step'] = int(msg.step)
 
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        """Apply the live parameters at once (the ROS layer refuses the read-only ones)."""
+        for param in params:
+            if param.name == 'real_time_factor':
+                self._rtf = float(param.value)
+            elif param.name == 'command_timeout':
+                self._command_timeout = float(param.value)
+            elif param.name == 'retry_interval':
+                self._retry_interval = float(param.value)
+            elif param.name == 'markers_every':
+                self._markers_every = int(param.value)
+            elif param.name != 'use_sim_time':
+                return SetParametersResult(successful=False,
+                                           reason=f'{param.name} cannot change while running')
+        return SetParametersResult(successful=True)
+
     def _watch_commands(self) -> None:
         """Flag every publisher of a robot's commands that is not its controller."""
         step = self._world.step_index if self._world is not None else 0
@@ -234,9 +267,11 @@ class SimNode(Node):
             poses, w.colours, self._faults, w.nest, w.prey))
         if self._markers_every and w.step_index % self._markers_every == 0:
             p = self._params
+            stamp = time_msg(self._stamp_ns())
             self._marker_pub.publish(world_markers(
-                time_msg(self._stamp_ns()), poses, w.colours, w.nest, w.prey, p.r_sbot,
-                p.sbot_height, p.r_nest, p.r_prey))
+                stamp, poses, w.colours, w.nest, w.prey, p.r_sbot, p.sbot_height, p.r_nest,
+                p.r_prey))
+            self._poses_pub.publish(world_poses(stamp, poses))
 
     def _publish_sensors(self, readings, robots=None) -> None:
         for i in (range(self._count) if robots is None else robots):

@@ -6,10 +6,15 @@ deserialized on the recording path. Every topic's schema record carries the mess
 twice: as trial.yaml in the bag folder, written at open, and in metadata.yaml's custom_data.
 The bag is closed on any exception, KeyboardInterrupt and interpreter exit; the pending chunk is
 written out every flush_interval_s, so a SIGKILL loses at most that much (bags.recovery).
+
+A topic's offered QoS (what `ros2 bag play` offers again) is known only once its publishers are:
+given `qos_of`, a topic's connection is made at its first message with the QoS that callback
+reports then (topics without messages get theirs at close). metadata.yaml names the ROS
+distribution the bag was recorded from (`ros_distro`; the rosbags writer puts its own name).
 """
 
 import atexit
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 import contextlib
 from pathlib import Path
 import time
@@ -32,10 +37,14 @@ class BagRecorder:
     call. Not thread-safe: call it from one thread (an rclpy callback group, for instance).
     """
 
-    def __init__(self, typestore=None, flush_interval_s: float | None = 1.0) -> None:
+    def __init__(self, typestore=None, flush_interval_s: float | None = 1.0,
+                 ros_distro: str = 'jazzy') -> None:
         """flush_interval_s [s]: write the pending chunk to disk at least this often (wall
         time), bounding what a SIGKILL loses; None leaves it to rosbags (every 1 MiB)."""
         self._typestore = typestore
+        self.ros_distro = ros_distro
+        self._declared: dict[str, str] = {}
+        self._qos_of: Callable[[str], Sequence] | None = None
         self.flush_interval_s = flush_interval_s
         self._writer: Writer | None = None
         self._connections: dict = {}
@@ -49,11 +58,13 @@ class BagRecorder:
         return self._writer is not None
 
     def open(self, path, topics: Mapping[str, str], metadata: Mapping | None = None,
-             qos: Mapping[str, list] | None = None) -> 'BagRecorder':
+             qos: Mapping[str, list] | None = None,
+             qos_of: Callable[[str], Sequence] | None = None) -> 'BagRecorder':
         """Create the bag folder `path` (it must not exist) with these topic -> type names.
 
         metadata: the trial specification, stored as trial.yaml now and in custom_data at
-        close. qos: optional topic -> list of rosbags.interfaces.Qos offered by the publisher.
+        close. qos: optional topic -> list of rosbags.interfaces.Qos offered by the publisher;
+        qos_of: or a callback giving that list when the topic's first message comes.
         """
         if self._writer is not None:
             raise BagError(path, f'recorder is already writing {self.path}')
@@ -76,11 +87,14 @@ class BagRecorder:
         self.path = path
         self.message_count = 0
         self._connections = {}
+        self._qos_of = qos_of
+        self._declared = dict(topics) if qos_of is not None else {}
         atexit.register(self.close)
         try:
             write_text_atomic(path / TRIAL_SPEC_FILE, spec_text)
-            for topic, msgtype in topics.items():
-                self.add_topic(topic, msgtype, (qos or {}).get(topic, ()))
+            if qos_of is None:
+                for topic, msgtype in topics.items():
+                    self.add_topic(topic, msgtype, (qos or {}).get(topic, ()))
         except BaseException:
             self.close()
             raise
@@ -111,7 +125,7 @@ class BagRecorder:
         writer = self._require_open()
         connection = self._connections.get(topic)
         if connection is None:
-            raise BagError(self.path, f'topic {topic} was not opened for recording')
+            connection = self._declared_connection(topic)
         if timestamp_ns < 0:
             raise BagError(self.path, f'negative timestamp {timestamp_ns} ns on {topic}')
         writer.write(connection, int(timestamp_ns), cdr)
@@ -128,7 +142,8 @@ class BagRecorder:
 
     def write(self, topic: str, timestamp_ns: int, message) -> None:
         """Serialize a rosbags message object and record it (tests, headless runs)."""
-        msgtype = self._connections[topic].msgtype if topic in self._connections else None
+        msgtype = self._connections[topic].msgtype if topic in self._connections \
+            else self._declared.get(topic)
         if msgtype is None:
             raise BagError(self.path, f'topic {topic} was not opened for recording')
         self.write_raw(topic, timestamp_ns, self._typestore.serialize_cdr(message, msgtype))
@@ -152,8 +167,24 @@ class BagRecorder:
         self._pending = 0
         self._last_flush = time.monotonic()
 
+    def _declared_connection(self, topic: str):
+        """The connection of a topic declared at open, made now with its publishers' QoS."""
+        msgtype = self._declared.pop(topic, None)
+        if msgtype is None:
+            raise BagError(self.path, f'topic {topic} was not opened for recording')
+        qos = ()
+        if self._qos_of is not None:
+            with contextlib.suppress(Exception):    # a QoS unknown is no reason to lose data
+                qos = tuple(self._qos_of(topic))
+        self.add_topic(topic, msgtype, qos)
+        return self._connections[topic]
+
     def close(self) -> None:
         """Finish the bag (summary, footer, metadata.yaml). Safe to call more than once."""
+        if self._writer is not None:
+            for topic in list(self._declared):      # no message came: the topic all the same
+                with contextlib.suppress(BagError):
+                    self._declared_connection(topic)
         writer, self._writer = self._writer, None
         if writer is None:
             return
@@ -164,6 +195,7 @@ class BagRecorder:
             with contextlib.suppress(Exception):
                 writer.abort()
             raise BagError(self.path, f'cannot finish the bag: {exc}') from exc
+        set_ros_distro(self.path, self.ros_distro)
 
     def _require_open(self) -> Writer:
         if self._writer is None:
@@ -177,3 +209,12 @@ class BagRecorder:
         # finish the bag even when the trial failed or was interrupted (SPEC section 8)
         self.close()
         return False
+
+
+def set_ros_distro(bag: Path, distro: str) -> None:
+    """Put `distro` in a closed bag's metadata.yaml (the rosbags writer puts 'rosbags')."""
+    metadata = Path(bag) / 'metadata.yaml'
+    text = metadata.read_text(encoding='utf-8')
+    fixed = text.replace('ros_distro: rosbags', f'ros_distro: {distro}')
+    if fixed != text:
+        write_text_atomic(metadata, fixed)

@@ -19,6 +19,7 @@ from sbot_core.bags.errors import BagError, describe
 from sbot_core.bags.folder import BAG_VERSION, CUSTOM_DATA_KEY, mcap_files, RECOVERY_KEY, \
     TRIAL_SPEC_FILE, TRUNCATED_SUFFIX
 from sbot_core.bags.reader import open_bag, types_from_definition
+from sbot_core.bags.recorder import set_ros_distro
 
 _U32 = struct.Struct('<I')
 _U64 = struct.Struct('<Q')
@@ -282,6 +283,7 @@ def _write_recovered(target: Path, scan: _Scan, usable: list, custom: dict,
             writer.write(connections[channel], log_time, data)
             counts[scan.channels[channel][1]] += 1
         writer.close()
+        set_ros_distro(target, 'jazzy')
     except BaseException:
         with contextlib.suppress(Exception):
             writer.abort()
