@@ -156,13 +156,26 @@ def _add_inspect(sub) -> None:
                                              fromlist=['main']).main(a))
 
 
+def _add_check_driver(sub) -> None:
+    p = sub.add_parser('check-driver', help="check a running s-bot driver against the "
+                       "controller's contract",
+                       description="Listen to a robot's camera_scan, proximity and (if a "
+                       "controller runs) wheel_speeds, and check rates, sizes, units, angles, "
+                       'frames, stamps, step pairing and the answers against the contract.')
+    p.add_argument('--namespace', required=True, help="the robot's namespace, e.g. /sbot_3")
+    p.add_argument('--duration', type=float, default=5.0, help='seconds to listen (default 5)')
+    p.add_argument('--json', action='store_true', help='one JSON object')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.check_driver_cmd',
+                                             fromlist=['main']).main(a))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='experiment', description='s-bot chain-formation experiments on ROS 2.',
         epilog=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest='verb', required=True, metavar='VERB')
     for add in (_add_trial, _add_score, _add_inspect, _add_sweep, _add_plot, _add_replay,
-                _add_animate):
+                _add_animate, _add_check_driver):
         add(sub)
     return parser
 
