@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import shutil
-import struct
-import zlib
 
+from mcap.records import Channel, DataEnd, Message, Schema
+from mcap.stream_reader import StreamReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 import yaml
@@ -21,17 +21,7 @@ from sbot_core.bags.folder import BAG_VERSION, CUSTOM_DATA_KEY, mcap_files, RECO
 from sbot_core.bags.reader import open_bag, types_from_definition
 from sbot_core.bags.recorder import set_ros_distro
 
-_U32 = struct.Struct('<I')
-_U64 = struct.Struct('<Q')
-
-
-class McapError(ValueError):
-    """An MCAP record that does not fit its layout."""
-
-
 _MAGIC = b'\x89MCAP0\r\n'
-_OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK = 1, 2, 3, 4, 5, 6
-_OP_DATA_END = 0x0F
 
 
 @dataclass
@@ -39,133 +29,57 @@ class _Scan:
     schemas: dict = field(default_factory=dict)     # id -> (name, encoding, text)
     channels: dict = field(default_factory=dict)    # id -> (schema id, topic, encoding, qos)
     messages: list = field(default_factory=list)    # (channel id, log time [ns], data)
-    chunks: int = 0
     good_end: int = 0                               # bytes up to the last whole record
     stopped: str = ''                               # why the scan ended before the data end
 
 
-def _read_string(buf, position: int) -> tuple[str, int]:
-    (length,) = _U32.unpack_from(buf, position)
-    end = position + 4 + length
-    if end > len(buf):
-        raise McapError('string beyond record')
-    return bytes(buf[position + 4:end]).decode('utf-8'), end
-
-
-def _channel_qos(metadata: bytes) -> str:
-    position = 0
-    while position < len(metadata):
-        key, position = _read_string(metadata, position)
-        value, position = _read_string(metadata, position)
-        if key == 'offered_qos_profiles':
-            return value
-    return ''
-
-
-def _decompress(data: bytes, compression: str, size: int) -> bytes:
-    if compression == '':
-        return bytes(data)
-    if compression == 'zstd':
-        try:
-            from compression import zstd
-        except ImportError:
-            from backports import zstd
-        return zstd.decompress(data)
-    if compression == 'lz4':
-        from lz4.frame import decompress
-        return decompress(data)
-    raise McapError(f'unknown chunk compression {compression!r}')
-
-
-def _scan_records(buf, scan: _Scan, top_level: bool) -> None:
-    """Read MCAP records from `buf` into `scan`; at top level, stop at the first damaged one
-    (inside a chunk, any damage raises and the caller drops the whole chunk)."""
-    position = len(_MAGIC) if top_level else 0
-    size = len(buf)
-    while position < size:
-        if position + 9 > size:
-            scan.stopped = f'a record header is cut at byte {position}'
-            break
-        opcode = buf[position]
-        (length,) = _U64.unpack_from(buf, position + 1)
-        end = position + 9 + length
-        if end > size or opcode == 0:
-            if not top_level:
-                raise McapError(f'chunk record at {position} is cut or invalid')
-            scan.stopped = f'the record at byte {position} is cut off'
-            break
-        if opcode == _OP_DATA_END and top_level:
-            scan.good_end = end
-            return
-        try:
-            _take_record(opcode, buf[position + 9:end], scan, top_level)
-        except Exception as exc:
-            if not top_level:
-                raise
-            scan.stopped = f'the record at byte {position} is damaged ({describe(exc)})'
-            break
-        position = end
-        if top_level:
-            scan.good_end = end
-
-
-def _take_record(opcode: int, record, scan: _Scan, top_level: bool) -> None:
-    """Add one schema, channel, message or (top level only) chunk record to `scan`."""
-    if opcode == _OP_SCHEMA:
-        (key,) = struct.unpack_from('<H', record, 0)
-        name, at = _read_string(record, 2)
-        encoding, at = _read_string(record, at)
-        text, _ = _read_string(record, at)
-        scan.schemas[key] = (name, encoding, text)
-    elif opcode == _OP_CHANNEL:
-        key, schema = struct.unpack_from('<HH', record, 0)
-        topic, at = _read_string(record, 4)
-        encoding, at = _read_string(record, at)
-        (meta_length,) = _U32.unpack_from(record, at)
-        qos = _channel_qos(bytes(record[at + 4:at + 4 + meta_length]))
-        scan.channels[key] = (schema, topic, encoding, qos)
-    elif opcode == _OP_MESSAGE:
-        channel, _, log_time = struct.unpack_from('<HIQ', record, 0)
-        scan.messages.append((channel, log_time, bytes(record[22:])))
-    elif opcode == _OP_CHUNK and top_level:
-        sub = _Scan()
-        _scan_records(memoryview(_chunk_records(record)), sub, top_level=False)
-        scan.schemas.update(sub.schemas)
-        scan.channels.update(sub.channels)
-        scan.messages.extend(sub.messages)
-        scan.chunks += 1
-
-
-def _chunk_records(record) -> bytes:
-    _, _, uncompressed_size, crc = struct.unpack_from('<QQQI', record, 0)
-    compression, at = _read_string(record, 28)
-    (compressed_size,) = _U64.unpack_from(record, at)
-    data = record[at + 8:at + 8 + compressed_size]
-    if len(data) != compressed_size:
-        raise McapError('chunk data cut')
-    inner = _decompress(data, compression, uncompressed_size)
-    if len(inner) != uncompressed_size:
-        raise McapError('chunk size mismatch')
-    if crc and zlib.crc32(inner) != crc:
-        raise McapError('chunk checksum mismatch')
-    return inner
-
-
 def scan_mcap(mcap_path) -> _Scan:
     """Every schema, channel and message in the whole records of an MCAP file, read in file
-    order without its summary (which an interrupted writer never wrote)."""
+    order without its summary (which an interrupted writer never wrote).
+
+    The mcap library's stream reader walks the records (chunks decompressed and their CRCs
+    checked); the first record that is cut off or damaged ends the scan, and what came before
+    it is kept. Measured against the hand-written scanner this replaced, on the same truncated
+    bags, it recovers as many messages (bench/bench_recovery.py).
+    """
     path = Path(mcap_path)
     scan = _Scan()
     try:
-        data = path.read_bytes()
+        size = path.stat().st_size
+        f = open(path, 'rb')
     except OSError as exc:
         raise BagError(path, f'cannot read: {describe(exc)}') from exc
-    if len(data) < len(_MAGIC):
-        scan.stopped = 'the file is shorter than the MCAP magic'
-        return scan
-    if data[:len(_MAGIC)] != _MAGIC:
-        raise BagError(path, 'is not an MCAP file (bad magic)')
-    _scan_records(memoryview(data), scan, top_level=True)
+    with f:
+        if size < len(_MAGIC):
+            scan.stopped = 'the file is shorter than the MCAP magic'
+            return scan
+        if f.read(len(_MAGIC)) != _MAGIC:
+            raise BagError(path, 'is not an MCAP file (bad magic)')
+        f.seek(0)
+        reader = StreamReader(f, validate_crcs=True)
+        records = reader.records
+        while True:
+            try:
+                record = next(records)
+            except StopIteration:
+                break
+            except Exception as exc:  # noqa: BLE001 - the damage ends the scan, whatever it is
+                scan.stopped = f'the record after byte {scan.good_end} is cut off or damaged ' \
+                               f'({describe(exc)})'
+                break
+            if isinstance(record, Schema):
+                scan.schemas[record.id] = (record.name, record.encoding,
+                                           record.data.decode('utf-8'))
+            elif isinstance(record, Channel):
+                scan.channels[record.id] = (record.schema_id, record.topic,
+                                            record.message_encoding,
+                                            record.metadata.get('offered_qos_profiles', ''))
+            elif isinstance(record, Message):
+                scan.messages.append((record.channel_id, record.log_time, bytes(record.data)))
+            elif isinstance(record, DataEnd):
+                scan.good_end = f.tell()
+                break
+            scan.good_end = reader._stream.count      # the end of the last whole record
     return scan
 
 

@@ -14,8 +14,12 @@ STATUS = 'swarm_interfaces/msg/ControllerStatus'
 CLOCK = 'rosgraph_msgs/msg/Clock'
 
 
-def write_trial_bag(result: HeadlessResult, path: Path) -> Path:
-    """Write `result` (run_headless(record=True)) as a bag at `path` (which must not exist)."""
+def write_trial_bag(result: HeadlessResult, path: Path, chunk_steps: int | None = None
+                    ) -> Path:
+    """Write `result` (run_headless(record=True)) as a bag at `path` (which must not exist).
+
+    chunk_steps: end an MCAP chunk every so many steps, as the ROS recorder does about once a
+    second (None: rosbags' 1 MiB chunks)."""
     rec = result.record
     if rec is None:
         raise ValueError('the trial was run without record=True')
@@ -31,8 +35,11 @@ def write_trial_bag(result: HeadlessResult, path: Path) -> Path:
     prey = point(x=float(result.prey[0]), y=float(result.prey[1]), z=0.0) \
         if result.prey is not None else point(x=0.0, y=0.0, z=0.0)
     t_control_ns = round(result.spec.controller_params().t_control * 1e9)
-    with BagRecorder(store).open(path, topics, result.spec.to_dict()) as bag:
+    recorder = BagRecorder(store, flush_interval_s=None)
+    with recorder.open(path, topics, result.spec.to_dict()) as bag:
         for k, step in enumerate(rec.steps):
+            if chunk_steps and k and k % chunk_steps == 0:
+                bag.flush()
             stamp_ns = int(step) * t_control_ns
             stamp = time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
             bag.write('/clock', stamp_ns, clock(clock=stamp))

@@ -15,10 +15,12 @@ import numpy as np
 import pytest
 import yaml
 
+from mcap.records import Chunk
+from mcap.stream_reader import StreamReader
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from sbot_core.bags import folder, recovery
+from sbot_core.bags import folder
 from sbot_core.bags import typestore as bag_types
 from sbot_core.bags.errors import BagError
 from sbot_core.bags.recorder import BagRecorder
@@ -305,7 +307,9 @@ def test_periodic_flush_keeps_the_bag_valid(tmp_path):
                      recorder=BagRecorder(flush_interval_s=0.0))
     series = read_swarm_states(path)
     assert list(series.steps) == list(range(50))
-    assert recovery.scan_mcap(path / 'bag.mcap').chunks >= 50
+    with open(path / 'bag.mcap', 'rb') as f:
+        chunks = sum(isinstance(r, Chunk) for r in StreamReader(f, emit_chunks=True).records)
+    assert chunks >= 50
 
 
 # ---------------------------------------------------------------------------------------------
