@@ -44,6 +44,9 @@ class HeadlessResult:
     wall_time: float            # [s]
     nest: tuple
     prey: tuple | None
+    #: The swarm state of every step run (what the score was computed from):
+    positions: np.ndarray | None = None     # float64 (T, N, 2) [m]
+    colours: np.ndarray | None = None       # uint8 (T, N) LED colours shown
 
 
 StepCallback = Callable[[int, StepScore], None]
@@ -110,7 +113,8 @@ def run_headless(spec: TrialSpec, record: bool = False, on_step: StepCallback | 
     score = score_trial(np.arange(t_steps), positions[:t_steps], colours[:t_steps], nest, prey,
                         params=scoring, t_exp=spec.duration, seed=spec.seed,
                         strategy=spec.strategy)
-    return HeadlessResult(spec, score, rec, time.perf_counter() - started, nest, prey)
+    return HeadlessResult(spec, score, rec, time.perf_counter() - started, nest, prey,
+                          positions[:t_steps], colours[:t_steps])
 
 
 def timeline(result: HeadlessResult):

@@ -183,6 +183,38 @@ def chain_structure(timeline: Timeline, params: ScoringParams = ScoringParams()
     return ChainStructure(chains, in_chain, member & ~in_chain, branch, loop)
 
 
+def longest_orphan_run(orphan: np.ndarray, t_control: float) -> float:
+    """[s] The longest time one robot stayed an orphan without a break (0 without orphans).
+
+    The measure of the orphaned fragments that condition 10 ends: a robot lit as a member,
+    cut off from the nest, that can never leave is an orphan until the trial ends."""
+    orphan = np.asarray(orphan, dtype=bool)
+    if not orphan.any():
+        return 0.0
+    t_steps = orphan.shape[0]
+    padded = np.vstack([np.zeros((1,) + orphan.shape[1:], bool), orphan,
+                        np.zeros((1,) + orphan.shape[1:], bool)]).astype(np.int8)
+    change = np.diff(padded, axis=0)
+    starts = np.argwhere(change == 1)          # (step, robot), in row-major order
+    ends = np.argwhere(change == -1)
+    order_s = np.lexsort((starts[:, 0], starts[:, 1]))
+    order_e = np.lexsort((ends[:, 0], ends[:, 1]))
+    runs = ends[order_e, 0] - starts[order_s, 0]
+    return float(min(int(runs.max()), t_steps)) * t_control
+
+
+def orphan_audit(positions, colours_, nest=(0.0, 0.0), t_control: float = 0.1,
+                 params: ScoringParams = ScoringParams()) -> dict:
+    """The sweep's orphan columns of one trial from its swarm state (T, N, 2), (T, N):
+    longest_orphan_run [s] and orphans_final (orphans at the last step)."""
+    t_steps = len(colours_)
+    timeline = timeline_from_arrays(range(t_steps), positions, colours_, nest=nest,
+                                    t_control=t_control)
+    orphan = chain_structure(timeline, params).orphan
+    return {'longest_orphan_run': round(longest_orphan_run(orphan, t_control), 1),
+            'orphans_final': int(orphan[-1].sum()) if t_steps else 0}
+
+
 def _has_cycle(adjacency: np.ndarray) -> np.ndarray:
     """(T,) bool: a directed cycle in each (N, N) graph (transitive closure by squaring)."""
     n = adjacency.shape[1]

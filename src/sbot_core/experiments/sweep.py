@@ -50,6 +50,7 @@ import traceback
 
 import yaml
 
+from sbot_core.experiments.inspection import orphan_audit
 from sbot_core.experiments.trial_spec import SpecError, TrialSpec
 from sbot_core.fields import field_type
 
@@ -58,14 +59,17 @@ SPEC_FIELDS = tuple(f.name for f in dataclasses.fields(TrialSpec))
 #: Score columns (TrialScore.to_json_dict keys that the spec does not already give).
 _SPEC_TYPES = {f.name: field_type(f) for f in dataclasses.fields(TrialSpec)}
 SCORE_FIELDS = ('success', 'completion_time', 'chains', 'max_distance', 'steps', 't_exp')
+#: Orphan columns (inspection.orphan_audit): [s] the longest time one robot stayed lit and cut
+#: off from the nest, and how many were so at the end. Headless rows have them.
+ORPHAN_FIELDS = ('longest_orphan_run', 'orphans_final')
 #: Bookkeeping columns first, then the spec, the score, and what only ROS-graph trials have.
 COLUMNS = (('trial_id', 'status', 'error', 'mode', 'wall_time', 'finished_at', 'host')
-           + SPEC_FIELDS + SCORE_FIELDS + ('bag', 'command_faults'))
+           + SPEC_FIELDS + SCORE_FIELDS + ORPHAN_FIELDS + ('bag', 'command_faults'))
 STATUS_OK = 'ok'
 STATUS_ERROR = 'error'
 MODES = ('headless', 'ros')
-_FLOAT_COLUMNS = {'wall_time', 'completion_time', 'max_distance', 't_exp'}
-_INT_COLUMNS = {'chains', 'steps', 'command_faults'}
+_FLOAT_COLUMNS = {'wall_time', 'completion_time', 'max_distance', 't_exp', 'longest_orphan_run'}
+_INT_COLUMNS = {'chains', 'steps', 'command_faults', 'orphans_final'}
 _BOOL_COLUMNS = {'success'}
 
 
@@ -296,8 +300,11 @@ def run_trial(spec_dict: dict, mode: str = 'headless', bags: str | None = None) 
             raise ValueError(f'run_trial runs headless trials, not {mode!r} ones '
                              '(ROS-graph trials: experiment_manager.sweep_ros)')
         spec = TrialSpec.from_dict(dict(spec_dict))
-        return finished_row(base_row(spec.to_dict(), mode), _import_headless()(spec).score,
-                            started)
+        result = _import_headless()(spec)
+        row = base_row(spec.to_dict(), mode)
+        row.update(orphan_audit(result.positions, result.colours, result.nest,
+                                spec.controller_params().t_control))
+        return finished_row(row, result.score, started)
     except Exception as exc:  # recorded, never raised: one bad trial must not stop a sweep
         return error_row(spec_dict, mode, exc, time.perf_counter() - started)
 

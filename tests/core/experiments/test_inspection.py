@@ -4,7 +4,9 @@ import numpy as np
 
 from sbot_core import colours as C
 from sbot_core.experiments.headless import run_headless, timeline
-from sbot_core.experiments.inspection import inspect, format_report, timeline_from_arrays
+from sbot_core.experiments.inspection import (
+    format_report, inspect, longest_orphan_run, orphan_audit, timeline_from_arrays)
+from sbot_core.experiments.sweep import run_trial
 from sbot_core.controller.states import Condition, State
 from sbot_core.experiments.trial_spec import TrialSpec
 
@@ -39,6 +41,10 @@ def test_a_chain_cut_in_two_leaves_a_fragment_followed_until_it_is_gone():
     assert ins.fragments[0].duration == 1.5
     s = ins.summary()
     assert s['fragments'] == 1 and s['orphan_robot_seconds'] == 2.5
+    assert orphan_audit(np.array(poses), np.array(cols)) == {
+        'longest_orphan_run': 1.5, 'orphans_final': 0}
+    assert orphan_audit(np.array(poses[:22]), np.array(cols[:22])) == {
+        'longest_orphan_run': 1.2, 'orphans_final': 1}
     assert s['joins'] == 0 and s['releases'] == {'unlit': 3}   # no statuses: from colours
 
 
@@ -81,3 +87,25 @@ def test_a_headless_trial_is_inspected_with_its_conditions():
     lit = np.isin(ins.timeline.colours, C.CHAIN_COLOURS)
     assert len(joins) == int((lit[1:] & ~lit[:-1]).sum())     # every lighting-up is a join
     assert ins.summary()['chains_final'] == result.score.chains
+
+
+def test_longest_orphan_run_is_per_robot_and_without_breaks():
+    orphan = np.zeros((12, 3), dtype=bool)
+    orphan[1:4, 0] = orphan[5:9, 0] = True      # 3 steps, a break, 4 steps
+    orphan[0:2, 1] = orphan[10:12, 1] = True    # two short runs, one at each end
+    assert longest_orphan_run(orphan, 0.1) == 0.4
+    orphan[:, 2] = True                          # the whole trial
+    assert longest_orphan_run(orphan, 0.5) == 6.0
+    assert longest_orphan_run(np.zeros((5, 2), dtype=bool), 0.1) == 0.0
+
+
+def test_a_sweep_row_has_the_orphan_columns_of_its_trial():
+    spec = TrialSpec(robots=5, strategy='moving', seed=1, duration=150.0,
+                     p_expl_to_chain=0.1, p_chain_to_expl=0.01)
+    result = run_headless(spec, record=True)
+    orphan = inspect(timeline(result)).structure.orphan
+    row = run_trial(spec.to_dict())
+    assert row['status'] == 'ok'
+    assert row['longest_orphan_run'] == round(longest_orphan_run(orphan, 0.1), 1)
+    assert row['orphans_final'] == int(orphan[-1].sum())
+    assert np.array_equal(result.positions, np.asarray(result.record.poses)[:, :, :2])
