@@ -26,7 +26,9 @@ import psutil
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'src'))
 
-from experiment_manager.ros_trial import run_ros_trial, TrialFailed, TrialGraph  # noqa: E402
+from experiment_manager.graph import (  # noqa: E402
+    ProcessSpec, run_ros_trial, TrialFailed, TrialGraph)
+from experiment_manager.graph.processes import CONTROLLER, SIM  # noqa: E402
 from sbot_core.experiments.headless import run_headless  # noqa: E402
 from sbot_core.experiments.trial_spec import TrialSpec  # noqa: E402
 
@@ -43,12 +45,16 @@ def start_radius(robots: int, r_min: float = 0.179) -> float:
 
 
 class BareGraph(TrialGraph):
-    def sim_command(self, spec: TrialSpec) -> list:
-        return [sys.executable, BASELINE, 'sim', '--robots', spec.robots, '--steps', spec.steps]
+    """The real graph's recorder; the baseline's sim and controllers."""
 
-    def controller_commands(self, spec: TrialSpec, params_file: Path) -> list:
-        return [(f'controller_{i}', [sys.executable, BASELINE, 'controller', '--ns',
-                                     f'/sbot_{i}']) for i in range(spec.robots)]
+    def sim(self, spec: TrialSpec) -> ProcessSpec:
+        return ProcessSpec('sim', SIM, None, sys.executable, arguments=(
+            BASELINE, 'sim', '--robots', spec.robots, '--steps', spec.steps))
+
+    def controllers(self, spec: TrialSpec, files) -> list[ProcessSpec]:
+        return [ProcessSpec(f'controller_{i}', CONTROLLER, None, sys.executable,
+                            arguments=(BASELINE, 'controller', '--ns', f'/sbot_{i}'),
+                            robots=(i,)) for i in range(spec.robots)]
 
 
 class Meter:

@@ -1,7 +1,7 @@
 """Every benchmark of issue 7 in one command (`make bench`), each printing its own figures.
 
     python bench/run_all.py            # all
-    python bench/run_all.py headless   # one or more of: headless sim ros bag sweep
+    python bench/run_all.py headless   # one or more of: headless sim ros bag sweep pacing
 """
 
 from pathlib import Path
@@ -15,6 +15,7 @@ SUITE = {
     'bag': ['bench_bag_scoring.py'],
     'ros': ['bench_ros_graph.py'],
     'sweep': ['bench_sweep.py'],
+    'pacing': ['bench_pacing.py'],
 }
 
 

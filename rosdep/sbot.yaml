@@ -16,3 +16,24 @@ python3-distributed-pip:
   ubuntu:
     pip:
       packages: [distributed]
+python3-mcap-pip:
+  debian:
+    pip:
+      packages: [mcap]
+  ubuntu:
+    pip:
+      packages: [mcap]
+python3-pybullet-pip:
+  debian:
+    pip:
+      packages: [pybullet]
+  ubuntu:
+    pip:
+      packages: [pybullet]
+python3-rosbags-pip:
+  debian:
+    pip:
+      packages: [rosbags]
+  ubuntu:
+    pip:
+      packages: [rosbags]

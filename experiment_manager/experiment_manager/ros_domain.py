@@ -1,9 +1,10 @@
-"""ROS domain ids for concurrent trials and tests on one machine (SPEC section 8).
+"""ROS domain ids for concurrent trials and tests on one machine.
 
 Two trials in the same domain would hear each other's topics. Each trial (and each test) takes
 a domain id of its own, held by an advisory file lock for as long as it runs, so processes that
-allocate concurrently never share one. No ROS import: the id is only put into the environment
-of the processes a trial starts.
+allocate concurrently never share one. The processes a trial starts inherit the locked file and
+hold the lock with it, so the id stays taken until the last of them has exited. No ROS import:
+the id is only put into the environment of the processes a trial starts.
 """
 
 from dataclasses import dataclass
@@ -30,9 +31,15 @@ class DomainLease:
     domain_id: int
     _fd: int
 
+    @property
+    def fd(self) -> int:
+        """The locked file's descriptor: a process that inherits it shares the lease."""
+        return self._fd
+
     def release(self) -> None:
+        """Close this process's descriptor. Not an unlock, which would end the lease for every
+        process sharing it: the lock goes with the last descriptor closed."""
         if self._fd >= 0:
-            fcntl.flock(self._fd, fcntl.LOCK_UN)
             os.close(self._fd)
             self._fd = -1
 

@@ -12,7 +12,7 @@ from sbot_core.experiments.trial_spec import TrialSpec
 def run_ros_trial_row(spec_dict: dict, bags: str) -> dict:
     """Run one trial through the ROS graph and return its results row; the bag is
     `<bags>/<trial id>`. Never raises for a trial that fails (the row says why)."""
-    from experiment_manager.ros_trial import run_ros_trial
+    from experiment_manager.graph import run_ros_trial
     started = time.perf_counter()
     try:
         spec = TrialSpec.from_dict(dict(spec_dict))

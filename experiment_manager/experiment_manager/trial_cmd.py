@@ -125,7 +125,7 @@ def _headless(spec: TrialSpec, args, progress) -> int:
 
 
 def _ros(spec: TrialSpec, args, progress) -> int:
-    from experiment_manager.ros_trial import run_ros_trial, TrialFailed
+    from experiment_manager.graph import run_ros_trial, TrialFailed
     bag = Path(args.bag) if args.bag else default_bag(spec)
     if not _clear(bag, args.overwrite):
         return 2

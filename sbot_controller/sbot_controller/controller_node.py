@@ -3,12 +3,11 @@
     ros2 run sbot_controller controller --ros-args -r __ns:=/sbot_3 -p strategy:=moving
 
 It steps the core controller (sbot_core.controller) once per CameraScan, with the Proximity of
-the same step (lock-stepped simulator) or the latest one (free-running driver), and answers with
-WheelSpeeds carrying the scan's step and stamp, the LED colour and its status. Input it cannot
-use (malformed, stale) stops the wheels and is reported; the node itself never fails on input.
+the same step (lock-stepped simulator) or the latest one (free-running driver; the rules:
+sbot_controller.pairing), and answers with WheelSpeeds carrying the scan's step and stamp, the
+LED colour and its status. Input it cannot use (malformed, stale) stops the wheels and is
+reported; the node itself never fails on input.
 """
-
-import time
 
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
@@ -17,6 +16,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data, ReliabilityPolicy
 from sbot_controller.conversions import camera_from_msg, proximity_from_msg
+from sbot_controller.pairing import Pair, ScanProximityPairing
 from sbot_controller.parameters import declare_controller_parameters, read_controller_params
 from sbot_core.controller.controller import Controller
 from sbot_core.controller.readings import InvalidReading
@@ -24,8 +24,6 @@ from swarm_interfaces.msg import CameraScan, ControllerStatus, LedColour, Proxim
 
 #: Commands go to the driver reliably: a lost WheelSpeeds would stall a lock-stepped simulator.
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-#: How long a scan waits for the Proximity of its own step before the latest one is used [s].
-PAIRING_TIMEOUT = 2.0
 
 
 class ControllerNode(Node):
@@ -46,8 +44,7 @@ class ControllerNode(Node):
         self.create_subscription(Proximity, 'proximity', self._on_proximity,
                                  qos_profile_sensor_data)
 
-        self._proximity = None          # latest Proximity message
-        self._pending = None            # (scan, wall time) waiting for its Proximity
+        self._pairing = ScanProximityPairing()
         self._answered = None           # (step, wheels, led, status) of the last answer
         self._last_scan_time = self.get_clock().now()
         self._stale_reported = False
@@ -77,34 +74,21 @@ class ControllerNode(Node):
     # -- inputs -----------------------------------------------------------------------------
 
     def _on_proximity(self, msg: Proximity) -> None:
-        self._proximity = msg
-        if self._pending is not None and self._pending[0].step == msg.step:
-            scan, _ = self._pending
-            self._pending = None
-            self._step(scan)
+        for pair in self._pairing.on_proximity(msg):
+            self._step(pair)
 
     def _on_scan(self, msg: CameraScan) -> None:
         self._last_scan_time = self.get_clock().now()
         self._stale_reported = False
-        if self._answered is not None and msg.step != 0 and msg.step == self._answered[0]:
-            # A lock-stepped simulator asks again for a step already answered (a command was
-            # lost): repeat the answer, do not step the controller twice.
+        decision = self._pairing.on_scan(msg)
+        if decision.repeat:
             self._publish(*self._answered[1:])
-            return
-        if self._pending is not None:
-            # A newer scan supersedes one still waiting for its proximity.
-            self._step(self._pending[0])
-            self._pending = None
-        if self._proximity is None or self._proximity.step != msg.step:
-            self._pending = (msg, time.monotonic())
-            return
-        self._step(msg)
+        for pair in decision.steps:
+            self._step(pair)
 
     def _check_stale(self) -> None:
-        if self._pending is not None and time.monotonic() - self._pending[1] > PAIRING_TIMEOUT:
-            scan, _ = self._pending
-            self._pending = None
-            self._step(scan)
+        for pair in self._pairing.expire():
+            self._step(pair)
         if self._answered is None:
             return   # no scan yet: the wheels have not moved, and a stop of step 0 sent now
             #          could overwrite a lock-stepped simulator's first real answer
@@ -121,17 +105,18 @@ class ControllerNode(Node):
 
     # -- the control step -------------------------------------------------------------------
 
-    def _step(self, scan: CameraScan) -> None:
+    def _step(self, pair: Pair) -> None:
+        scan, proximity_msg = pair
         fault = None
         try:
             camera = camera_from_msg(scan)
-            if self._proximity is None:
+            if proximity_msg is None:
                 raise InvalidReading('no proximity reading received yet')
-            if self._proximity.step != scan.step:
+            if proximity_msg.step != scan.step:
                 self.get_logger().warning(
                     f'scan of step {scan.step} stepped with proximity of step '
-                    f'{self._proximity.step}', throttle_duration_sec=5.0)
-            proximity = proximity_from_msg(self._proximity)
+                    f'{proximity_msg.step}', throttle_duration_sec=5.0)
+            proximity = proximity_from_msg(proximity_msg)
         except InvalidReading as exc:
             fault = str(exc)
         if fault is None:

@@ -3,12 +3,12 @@
     ros2 run sbot_sim sim --ros-args -p robot_count:=10 -p seed:=7 -p prey_distance:=1.8
 
 Every control step it publishes /sim/swarm_state, then each robot's proximity and camera_scan;
-lock-stepped (the default) it waits for every robot's WheelSpeeds and LedColour of that step,
-then steps the physics by t_control and publishes /clock. Free-running it steps on the wall
-clock with the latest commands, as a real driver would (SPEC section 8).
+lock-stepped (the default) it waits for every robot's WheelSpeeds and LedColour of that step
+(the rules: sbot_sim.lockstep), then steps the physics by t_control and publishes /clock.
+Free-running it steps on the wall clock with the latest commands, as a real driver would.
 """
 
-from dataclasses import fields
+from dataclasses import dataclass, fields
 import math
 import time
 
@@ -18,7 +18,9 @@ from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock
 from sbot_core import colours as C
 from sbot_core.command_watch import CommandWatch, Endpoint
@@ -28,6 +30,7 @@ from sbot_core.fields import check, field_type, info, ros_descriptor, settings
 from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 from sbot_core.world.world import World
 from sbot_sim.conversions import camera_msg, proximity_msg, swarm_state_msg, time_msg
+from sbot_sim.lockstep import Lockstep
 from sbot_sim.markers import world_markers, world_poses
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -58,6 +61,25 @@ def _double(lo: float, hi: float, text: str, name: str) -> ParameterDescriptor:
 def _int(lo: int, hi: int, text: str, name: str) -> ParameterDescriptor:
     return ParameterDescriptor(description=text, read_only=name not in LIVE_PARAMETERS,
                                integer_range=[IntegerRange(from_value=lo, to_value=hi, step=1)])
+
+
+@dataclass
+class RobotLinks:
+    """A robot's four topics, as the sim sees them."""
+
+    name: str               # sbot_<i>, the robot's namespace
+    frame: str              # of its sensor messages
+    scan: Publisher
+    proximity: Publisher
+    wheels: Subscription
+    led: Subscription
+
+    def matched(self) -> bool:
+        """Every link matched as this node sees it (not merely present in the graph)."""
+        return (self.scan.get_subscription_count() > 0
+                and self.proximity.get_subscription_count() > 0
+                and self.wheels.get_publisher_count() > 0
+                and self.led.get_publisher_count() > 0)
 
 
 class SimNode(Node):
@@ -122,7 +144,8 @@ class SimNode(Node):
         self._started = not bool(g('start_paused').value)
         self.create_service(Trigger, '/sim/start', self._on_start)
         self._world = None
-        self._robot_io = []
+        self._links: list[RobotLinks] = []
+        self._protocol = Lockstep(self._command_timeout, self._retry_interval)
         self._reset_request = None
         self._build_world(int(g('seed').value), int(g('robot_count').value),
                           float(g('prey_distance').value))
@@ -136,35 +159,29 @@ class SimNode(Node):
                                 prey_distance=prey_distance)
         else:
             self._world.reset(seed=seed, robot_count=robot_count, prey_distance=prey_distance)
-        while len(self._robot_io) < robot_count:
-            self._robot_io.append(self._make_robot_io(len(self._robot_io)))
+        while len(self._links) < robot_count:
+            self._links.append(self._make_links(len(self._links)))
         self._count = robot_count
         self._watch = CommandWatch(robot_count)
         self._wheels = [WheelCommand.stop() for _ in range(robot_count)]
         self._cmd_time = [time.monotonic()] * robot_count
         self._faults = [False] * robot_count
-        #: Robots whose command timed out -> the step they missed: not waited for again until
-        #: they answer a step (that one or a later one, late or not).
-        self._silent = {}
-        self._first_gather = False   # set when stepping starts: see _gather_commands
-        for io in self._robot_io:
-            io['wheels_step'] = io['led_step'] = -1   # answers to the old world's steps
+        self._protocol.reset(robot_count)
         self.get_logger().info(
             f'world: {robot_count} s-bots, seed {seed}, '
             f'prey {"at %.2f m" % prey_distance if prey_distance > 0 else "none"}, '
             f'{"lock-stepped" if self._lockstep else "free-running"}')
 
-    def _make_robot_io(self, i: int) -> dict:
+    def _make_links(self, i: int) -> RobotLinks:
         ns = f'/sbot_{i}'
-        io = {'name': f'sbot_{i}', 'frame': f'sbot_{i}/base_link',
-              'scan': self.create_publisher(CameraScan, f'{ns}/camera_scan', RELIABLE),
-              'prox': self.create_publisher(Proximity, f'{ns}/proximity', RELIABLE),
-              'wheels_step': -1, 'led_step': -1}
-        io['wheels'] = self.create_subscription(WheelSpeeds, f'{ns}/wheel_speeds',
-                                                lambda m, i=i: self._on_wheels(i, m), RELIABLE)
-        io['led'] = self.create_subscription(LedColour, f'{ns}/led',
-                                             lambda m, i=i: self._on_led(i, m), RELIABLE)
-        return io
+        return RobotLinks(
+            f'sbot_{i}', f'sbot_{i}/base_link',
+            self.create_publisher(CameraScan, f'{ns}/camera_scan', RELIABLE),
+            self.create_publisher(Proximity, f'{ns}/proximity', RELIABLE),
+            self.create_subscription(WheelSpeeds, f'{ns}/wheel_speeds',
+                                     lambda m, i=i: self._on_wheels(i, m), RELIABLE),
+            self.create_subscription(LedColour, f'{ns}/led',
+                                     lambda m, i=i: self._on_led(i, m), RELIABLE))
 
     def _on_wheels(self, i: int, msg: WheelSpeeds) -> None:
         if i >= self._count:
@@ -183,7 +200,7 @@ class SimNode(Node):
                                       throttle_duration_sec=5.0)
         self._wheels[i] = WheelCommand(left, right)
         self._cmd_time[i] = time.monotonic()
-        self._robot_io[i]['wheels_step'] = int(msg.step)
+        self._protocol.on_wheels(i, int(msg.step))
 
     def _on_led(self, i: int, msg: LedColour) -> None:
         if i >= self._count:
@@ -197,7 +214,7 @@ class SimNode(Node):
                 f'{", ".join(C.NAMES[c] for c in C.ROBOT_COLOURS)})', throttle_duration_sec=2.0)
         else:
             self._world.set_led(i, int(msg.colour))
-        self._robot_io[i]['led_step'] = int(msg.step)
+        self._protocol.on_led(i, int(msg.step))
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         """Apply the live parameters at once (the ROS layer refuses the read-only ones)."""
@@ -263,7 +280,7 @@ class SimNode(Node):
         w = self._world
         poses = w.poses()
         self._state_pub.publish(swarm_state_msg(
-            w.step_index, self._stamp_ns(), [io['name'] for io in self._robot_io[:self._count]],
+            w.step_index, self._stamp_ns(), [links.name for links in self._links[:self._count]],
             poses, w.colours, self._faults, w.nest, w.prey))
         if self._markers_every and w.step_index % self._markers_every == 0:
             p = self._params
@@ -276,9 +293,9 @@ class SimNode(Node):
     def _publish_sensors(self, readings, robots=None) -> None:
         for i in (range(self._count) if robots is None else robots):
             camera, proximity = readings[i]
-            io = self._robot_io[i]
-            io['prox'].publish(proximity_msg(proximity, io['frame']))
-            io['scan'].publish(camera_msg(camera, io['frame']))
+            links = self._links[i]
+            links.proximity.publish(proximity_msg(proximity, links.frame))
+            links.scan.publish(camera_msg(camera, links.frame))
 
     # -- the loops --------------------------------------------------------------------------
 
@@ -289,11 +306,8 @@ class SimNode(Node):
         endpoint discovery can take seconds after a node appears in the graph."""
         deadline = time.monotonic() + timeout
         while True:
-            missing = [io['name'] for io in self._robot_io[:self._count]
-                       if io['scan'].get_subscription_count() == 0
-                       or io['prox'].get_subscription_count() == 0
-                       or io['wheels'].get_publisher_count() == 0
-                       or io['led'].get_publisher_count() == 0]
+            missing = [links.name for links in self._links[:self._count]
+                       if not links.matched()]
             if not missing:
                 return
             if time.monotonic() >= deadline:
@@ -316,7 +330,8 @@ class SimNode(Node):
             executor.spin_once(timeout_sec=0.05)
         if self._lockstep:
             self.wait_for_controllers(executor, timeout)
-        self._first_gather = True
+        # The first answers may wait for links still being matched on the controllers' side.
+        self._protocol.start(float(self.get_parameter('startup_timeout').value))
         self._publish_clock()
         self.get_logger().info('stepping')
         next_tick = time.monotonic()
@@ -352,57 +367,32 @@ class SimNode(Node):
             self._publish_clock()
 
     def _gather_commands(self, executor, readings) -> bool:
-        """Spin until every robot answered this step, re-sending to silent ones; False on a
-        reset during the wait.
-
-        A robot that missed the command timeout once is not waited for again (its wheels stay
-        stopped) until it answers a step: one dead controller must not slow the trial down
-        by command_timeout at every step."""
-        step = self._world.step_index
-        start = last_send = time.monotonic()
-        # The first answers may wait for links still being matched on the controllers' side
-        # (with many processes, seconds after this node sees them): up to startup_timeout.
-        timeout = self._command_timeout
-        if self._first_gather:
-            timeout = max(timeout, float(self.get_parameter('startup_timeout').value))
-            self._first_gather = False
-
-        def answered(i: int) -> bool:
-            io = self._robot_io[i]
-            return io['wheels_step'] == step and io['led_step'] == step
-
-        pending = set(range(self._count)) - set(self._silent)
+        """Spin until every robot answered this step as the lock-step rules have it
+        (sbot_sim.lockstep), re-sending to silent ones; False on a reset during the wait."""
+        gathering = self._protocol.gather(self._world.step_index)
         while rclpy.ok():
-            pending = {i for i in pending if not answered(i)}
-            if not pending:
+            wait = gathering.poll()
+            if wait.done:
                 break
-            now = time.monotonic()
-            if now - start > timeout:
-                break
-            if now - last_send > self._retry_interval:
-                self._publish_sensors(readings, sorted(pending))
-                last_send = now
+            if wait.resend:
+                self._publish_sensors(readings, wait.resend)
             executor.spin_once(timeout_sec=0.05)
             if self._reset_request:
                 return False
         executor.spin_once(timeout_sec=0.0)
         if self._reset_request:
             return False   # a reset in that last spin: the new world starts at step 0 too
+        outcome = gathering.finish()
         for i in range(self._count):
-            fault = not answered(i)
-            if fault and i not in self._silent:
-                self._silent[i] = step
+            if i in outcome.newly_silent:
                 self.get_logger().error(
-                    f'sbot_{i}: no command for step {step} within {timeout:g} s; '
-                    'wheels stopped until it answers again')
-                self._fault_pub.publish(String(data=f'sbot_{i} step {step}: command timeout'))
-            elif i in self._silent and (not fault or
-                                        self._robot_io[i]['wheels_step'] >= self._silent[i]):
-                # It answered again, maybe too late for this step: when every robot is silent
-                # nothing is waited for and steps are too short for any answer to be in time,
-                # so a late answer counts as alive; it is waited for again from the next step.
-                del self._silent[i]
-                self.get_logger().info(f'sbot_{i}: answering again at step {step}')
+                    f'sbot_{i}: no command for step {outcome.step} within {outcome.timeout:g} s;'
+                    ' wheels stopped until it answers again')
+                self._fault_pub.publish(String(
+                    data=f'sbot_{i} step {outcome.step}: command timeout'))
+            elif i in outcome.answering_again:
+                self.get_logger().info(f'sbot_{i}: answering again at step {outcome.step}')
+            fault = outcome.faults[i]
             self._faults[i] = fault
             if fault:
                 self._wheels[i] = WheelCommand.stop()

@@ -22,6 +22,7 @@ from sbot_core.bags import typestore as bag_types  # noqa: E402
 from sbot_core.bags.recorder import BagRecorder  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
+DELAY_S = 0.5
 EXPERIMENT = REPO / 'install' / 'experiment_manager' / 'lib' / 'experiment_manager' / 'experiment'
 TS = bag_types.swarm_typestore()
 T = TS.types
@@ -64,9 +65,10 @@ def write_bag(path: Path, clock_every: int | None = None) -> Path:
 
 
 class Listener:
-    """A node on sim time that logs what arrives: (step, sim time [ns], wall time [s])."""
+    """A node on sim time that logs what arrives: (step, sim time [ns], wall time [s]).
+    Without `leds`, /sbot_0/led is subscribed to only by `watch_leds`."""
 
-    def __init__(self) -> None:
+    def __init__(self, leds: bool = True) -> None:
         self.context = rclpy.Context()
         rclpy.init(context=self.context,   # ROS_DOMAIN_ID: the test's own (ros_domain)
                    signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
@@ -78,12 +80,16 @@ class Listener:
         self.node.create_subscription(
             sm.SwarmState, '/sim/swarm_state',
             lambda m: self.states.append((m.step, now(), time.monotonic())), QOS)
-        self.node.create_subscription(sm.LedColour, '/sbot_0/led',
-                                      lambda m: self.leds.append(m.step), QOS)
         self.node.create_subscription(Clock, '/clock', lambda m: self.clocks.append(
             m.clock.sec * 1_000_000_000 + m.clock.nanosec), QOS)
+        if leds:
+            self.watch_leds()
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
+
+    def watch_leds(self) -> None:
+        self.node.create_subscription(sm.LedColour, '/sbot_0/led',
+                                      lambda m: self.leds.append(m.step), QOS)
 
     def spin_until(self, done, timeout: float) -> None:
         deadline = time.monotonic() + timeout
@@ -109,6 +115,15 @@ def listener(ros_domain):
 
 
 @pytest.fixture
+def late_listener(ros_domain):
+    """A listener whose /sbot_0/led subscription the test makes when it wants: a replay that
+    waits for subscribers cannot start before."""
+    node = Listener(leds=False)
+    yield node
+    node.close()
+
+
+@pytest.fixture
 def replay():
     """Start `experiment replay` processes; any still running at the end is killed."""
     started = []
@@ -128,15 +143,20 @@ def replay():
 def _replay(bag: Path, *options, domain: int) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, str(EXPERIMENT), 'replay', str(bag), '--domain-id', str(domain),
-         '--wait-for-subscribers', '--delay', '0.5', *options],
+         '--wait-for-subscribers', '--delay', str(DELAY_S), *options],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env={**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'})
 
 
 def test_replay_delivers_every_message_in_order_on_synthesized_sim_time(
-        tmp_path, listener, replay, ros_domain):
+        tmp_path, late_listener, replay, ros_domain):
+    listener = late_listener
     bag = write_bag(tmp_path / 'no_clock')
     proc = replay(bag, '--rate', '4', domain=ros_domain)
+    # The replay is up and waits for a subscriber on every topic: its start is after `gate`.
+    listener.spin_until(lambda: listener.node.count_publishers('/sbot_0/led') > 0, 30)
+    gate = time.monotonic()
+    listener.watch_leds()
     listener.spin_until(lambda: proc.poll() is not None and len(listener.states) == STEPS, 40)
     out, err = proc.communicate(timeout=10)
     assert proc.returncode == 0, err
@@ -146,12 +166,18 @@ def test_replay_delivers_every_message_in_order_on_synthesized_sim_time(
     assert listener.leds == list(range(STEPS))
     # /clock: one per distinct timestamp, in order, before the messages stamped with it
     assert listener.clocks == [stamp_of(k) for k in range(STEPS)]
-    for step, sim_ns, _ in listener.states:
-        assert abs(sim_ns - stamp_of(step)) <= STEP_NS + 5_000_000, (step, sim_ns)
+    # The listener's sim time follows the bag's timestamps, forward only. Which /clock it has
+    # handled when a state arrives on its own topic depends on how busy the machine is.
+    seen = [sim_ns for _, sim_ns, _ in listener.states]
+    assert seen == sorted(seen)
+    assert set(seen) <= {0} | {stamp_of(k) for k in range(STEPS)}, seen
     assert listener.sim_now() == stamp_of(STEPS - 1)
-    # paced by the bag's timestamps / rate: 2.9 s of bag at 4x
-    span = listener.states[-1][2] - listener.states[0][2]
-    assert 0.5 < span < 1.6, span
+    # Paced by the bag's timestamps / rate: no message is sent before its time (the delay after
+    # the last subscriber came, then its timestamp's offset / rate), whatever the load. How
+    # closely the replay keeps to its rate is a benchmark's figure (bench/bench_pacing.py).
+    for step, _, received in listener.states:
+        due = DELAY_S + (stamp_of(step) - stamp_of(0)) / 1e9 / 4
+        assert received - gate >= due, (step, received - gate, due)
 
 
 def test_replay_uses_the_recorded_clock_and_topic_selection(

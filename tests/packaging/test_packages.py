@@ -19,7 +19,8 @@ PACKAGES = {'sbot_core': ('src', 'src/sbot_core'), 'sbot_sim': ('sbot_sim', 'sbo
                                    'experiment_manager/experiment_manager')}
 #: imported module -> its rosdep key (ROS packages are their own keys)
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'pybullet': 'python3-pybullet-pip',
-          'rosbags': 'python3-rosbags-pip', 'matplotlib': 'python3-matplotlib',
+          'rosbags': 'python3-rosbags-pip', 'mcap': 'python3-mcap-pip',
+          'matplotlib': 'python3-matplotlib',
           'PIL': 'python3-pil', 'psutil': 'python3-psutil', 'tqdm': 'python3-tqdm',
           'dask': 'python3-dask-pip', 'distributed': 'python3-distributed-pip'}
 ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'std_srvs',
@@ -69,7 +70,11 @@ def test_every_import_is_declared_in_package_xml(package):
 def test_pip_keys_that_rosdistro_lacks_are_in_the_workspace_rosdep_file():
     import yaml
     ours = yaml.safe_load((REPO / 'rosdep' / 'sbot.yaml').read_text())
-    assert {'python3-dask-pip', 'python3-distributed-pip'} <= set(ours)
+    pip_keys = set()
+    for folder, _ in PACKAGES.values():
+        pip_keys |= {key for key in declared(REPO / folder / 'package.xml') if key.endswith('-pip')}
+    assert pip_keys, 'no package declares a pip dependency'
+    assert not pip_keys - set(ours), f'rosdep/sbot.yaml lacks {sorted(pip_keys - set(ours))}'
 
 
 def _copy_of_the_repository(dest: Path) -> Path:

@@ -1,6 +1,8 @@
 """The `recorder` node in its own process: it reports its recorded topics still without a
 matched publisher, so a trial starts only once step 0 of every topic will reach the bag."""
 
+import signal
+
 import pytest
 
 rclpy = pytest.importorskip('rclpy')
@@ -9,7 +11,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import UInt64  # noqa: E402
 
 from experiment_manager.recorder_node import OPTIONAL_TOPICS, trial_topics  # noqa: E402
-from helpers.ros_process import executable, start, stop_cleanly, wait_for  # noqa: E402
+from helpers.ros_process import executable, start, stop, stop_cleanly, wait_for  # noqa: E402,E501
 
 pytestmark = pytest.mark.ros
 
@@ -52,3 +54,21 @@ def test_unmatched_topics_are_reported_until_every_publisher_matched(ros_ctx, tm
         assert wait_for(lambda: probe.reports[-1] == 0, 30, probe.spin), probe.reports[-5:]
     finally:
         stop_cleanly(proc, log, probe)
+
+
+def test_sigterm_closes_the_bag(ros_ctx, tmp_path):
+    """What the recorder gets when its trial's manager dies: it finishes the bag as on Ctrl-C."""
+    log = tmp_path / 'recorder.log'
+    bag = tmp_path / 'bag'
+    proc = start([executable('experiment_manager', 'recorder'), '--ros-args',
+                  '-p', f'bag:={bag}', '-p', 'robot_count:=1'], log_path=log)
+    probe = RecorderProbe(ros_ctx)
+    try:
+        assert wait_for(lambda: probe.reports, 30, probe.spin), log.read_text()
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(30) == 0, log.read_text()
+    finally:
+        stop(proc)
+        probe.close()
+    assert (bag / 'metadata.yaml').exists(), log.read_text()
+    assert 'bag closed' in log.read_text()

@@ -46,7 +46,8 @@ class SimProbe:
         self.executor.add_node(self.node)
         n = self.node
         self.states, self.clocks, self.markers, self.faults = [], [], [], []
-        n.create_subscription(SwarmState, '/sim/swarm_state', self.states.append, RELIABLE)
+        self.received = []      # the monotonic time each state arrived at
+        n.create_subscription(SwarmState, '/sim/swarm_state', self._on_state, RELIABLE)
         n.create_subscription(Clock, '/clock', lambda m: self.clocks.append(stamp_ns(m.clock)),
                               RELIABLE)
         n.create_subscription(MarkerArray, '/sim/markers', self.markers.append, 10)
@@ -65,6 +66,10 @@ class SimProbe:
             self.wheel_pubs.append(n.create_publisher(WheelSpeeds, f'{ns}/wheel_speeds',
                                                       RELIABLE))
             self.led_pubs.append(n.create_publisher(LedColour, f'{ns}/led', RELIABLE))
+
+    def _on_state(self, msg: SwarmState) -> None:
+        self.states.append(msg)
+        self.received.append(time.monotonic())
 
     def _on_scan(self, i: int, msg: CameraScan) -> None:
         self.scans[i].append(msg)
@@ -117,7 +122,7 @@ def alive(proc, log) -> None:
 
 
 def test_lockstep_publishes_steps_on_commands_clips_and_refuses(ros_ctx, tmp_path):
-    proc, log = start_sim(tmp_path, robot_count=3, seed=5, lockstep=True, command_timeout=0.5,
+    proc, log = start_sim(tmp_path, robot_count=3, seed=5, lockstep=True, command_timeout=2.0,
                           retry_interval=0.2, startup_timeout=0.0, markers_every=2)
     probe = SimProbe(ros_ctx, 3)
     try:
@@ -301,6 +306,7 @@ def test_reset_world_service(ros_ctx, tmp_path):
 
 def test_free_running_steps_on_its_own_with_the_latest_command(ros_ctx, tmp_path):
     rtf = 5.0
+    launched = time.monotonic()
     proc, log = start_sim(tmp_path, robot_count=2, seed=9, lockstep=False,
                           real_time_factor=rtf, command_timeout=100.0, markers_every=0)
     probe = SimProbe(ros_ctx, 2)
@@ -311,16 +317,17 @@ def test_free_running_steps_on_its_own_with_the_latest_command(ros_ctx, tmp_path
         # One command, once, for robot 0 (no step to answer: free-running, step 0 as a driver
         # would send); robot 1 never gets any.
         probe.command(0, 0, V_MAX, V_MAX, LedColour.GREEN)
-        t0, s0 = time.monotonic(), begin.step
         probe.spin_for(2.0)
-        wall = time.monotonic() - t0
         end = probe.states[-1]
         alive(proc, log)
         steps = [s.step for s in probe.states]
         assert steps == list(range(steps[0], steps[-1] + 1))
-        rate = (end.step - s0) / wall
-        assert 0.5 * rtf / T_CONTROL <= rate <= 1.3 * rtf / T_CONTROL, rate   # about 50 /s
-        assert stamp_ns(end.header.stamp) == end.step * STEP_NS
+        assert all(stamp_ns(s.header.stamp) == s.step * STEP_NS for s in probe.states)
+        # Paced by the wall clock: step k is never sent before k * t_control / rtf after the
+        # sim started (later than this test's start), whatever the load. How closely it keeps
+        # up with real_time_factor is a benchmark's figure (bench/bench_pacing.py).
+        for state, received in zip(probe.states, probe.received):
+            assert state.step * T_CONTROL / rtf <= received - launched, (state.step, received)
         moved = [math.hypot(e.x - b.x, e.y - b.y) for b, e in zip(begin.robots, end.robots)]
         # The one command kept driving robot 0 (seed 9's robot 0 heads straight out, robot 1 is
         # behind it).

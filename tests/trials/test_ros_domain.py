@@ -1,10 +1,13 @@
 """Domain leases and the loopback discovery profile (no ROS needed)."""
 
+import subprocess
 import xml.etree.ElementTree as ET
 
 from experiment_manager.ros_domain import (
     discovery_port, lease_domain, local_ros_env, LOCALHOST_PEER_RANGE, PEER_HEADROOM,
     write_peers_profile)
+
+from helpers.trial_process import domain_leased
 
 
 def test_discovery_port_is_the_rtps_well_known_unicast_metatraffic_port():
@@ -44,3 +47,15 @@ def test_local_env_keeps_a_users_own_profile(tmp_path):
         assert env['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(profile)
         assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
         assert env['ROS_DOMAIN_ID'] == str(lease.domain_id)
+
+
+def test_a_process_that_inherits_the_lease_holds_it_after_the_leaser_let_go():
+    lease = lease_domain()
+    child = subprocess.Popen(['sleep', '30'], pass_fds=(lease.fd,))
+    try:
+        lease.release()
+        assert domain_leased(lease.domain_id), 'released while a process of it runs'
+    finally:
+        child.kill()
+        child.wait(10)
+    assert not domain_leased(lease.domain_id)

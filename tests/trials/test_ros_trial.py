@@ -1,21 +1,21 @@
 """Trials through the real ROS graph: faithful to the headless run, recorded, robust to faults."""
 
+from dataclasses import replace
 import json
 import signal
-import subprocess
 import time
 
 import numpy as np
 import psutil
 import pytest
 
-from experiment_manager.ros_trial import run_ros_trial, TrialGraph
+from experiment_manager.graph import run_ros_trial, TrialGraph
 from sbot_core.bags.series import read_swarm_states
 from sbot_core.experiments.bag_scoring import score_bag
 from sbot_core.experiments.headless import run_headless
 from sbot_core.experiments.trial_spec import TrialSpec
 
-from helpers.ros_process import executable
+from helpers.trial_process import command_line, experiment, wait_for_stepping
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -24,19 +24,13 @@ SPEC = TrialSpec(strategy='moving', robots=5, prey_distance=1.8, duration=25.0, 
                  p_expl_to_chain=0.05, p_chain_to_expl=0.01)
 
 
-def _experiment(*args, **kwargs) -> subprocess.Popen:
-    return subprocess.Popen([str(executable('experiment_manager', 'experiment')), *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            **kwargs)
-
-
 def _run_trial(spec: TrialSpec, bag, *extra) -> dict:
-    proc = _experiment('trial', '--strategy', spec.strategy, '--robots', str(spec.robots),
-                       '--prey-distance', str(spec.prey_distance), '--seed', str(spec.seed),
-                       '--duration', str(spec.duration),
-                       '--p-expl-to-chain', str(spec.p_expl_to_chain),
-                       '--p-chain-to-expl', str(spec.p_chain_to_expl),
-                       '--bag', str(bag), '--json', *extra)
+    proc = experiment('trial', '--strategy', spec.strategy, '--robots', str(spec.robots),
+                      '--prey-distance', str(spec.prey_distance), '--seed', str(spec.seed),
+                      '--duration', str(spec.duration),
+                      '--p-expl-to-chain', str(spec.p_expl_to_chain),
+                      '--p-chain-to-expl', str(spec.p_chain_to_expl),
+                      '--bag', str(bag), '--json', *extra)
     out, err = proc.communicate(timeout=240)
     assert proc.returncode == 0, err
     return json.loads(out.strip().splitlines()[-1])
@@ -77,9 +71,9 @@ def test_single_process_controllers_give_the_same_trial(tmp_path):
 
 def test_two_trials_at_once_do_not_hear_each_other(tmp_path):
     specs = [SPEC.with_(seed=21, duration=15.0), SPEC.with_(seed=22, duration=15.0)]
-    procs = [_experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed',
-                         str(s.seed), '--duration', '15', '--p-expl-to-chain', '0.05',
-                         '--bag', str(tmp_path / f'bag{s.seed}'), '--json') for s in specs]
+    procs = [experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed',
+                        str(s.seed), '--duration', '15', '--p-expl-to-chain', '0.05',
+                        '--bag', str(tmp_path / f'bag{s.seed}'), '--json') for s in specs]
     for proc in procs:
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, err
@@ -91,30 +85,19 @@ def test_two_trials_at_once_do_not_hear_each_other(tmp_path):
         _assert_bag_equals_headless(tmp_path / f'bag{spec.seed}', spec)
 
 
-def _wait_for_steps(bag_logs, proc, settle_s: float = 3.0, minimum_s: float = 60.0) -> None:
-    deadline = time.monotonic() + minimum_s
-    while time.monotonic() < deadline:
-        assert proc.poll() is None, proc.stderr.read()
-        if (bag_logs / 'sim.log').exists() and 'stepping' in (bag_logs / 'sim.log').read_text():
-            time.sleep(settle_s)
-            return
-        time.sleep(0.2)
-    raise AssertionError('the trial never started stepping')
-
-
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_trial_leaves_a_readable_bag_and_no_process(tmp_path, sig):
     bag = tmp_path / 'bag'
-    proc = _experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed', '5',
-                       '--duration', '1000', '--bag', str(bag), '--json')
-    _wait_for_steps(tmp_path / 'bag_logs', proc)
+    proc = experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed', '5',
+                      '--duration', '1000', '--bag', str(bag), '--json')
+    wait_for_stepping(tmp_path / 'bag_logs', proc)
     children = psutil.Process(proc.pid).children(recursive=True)
     assert len(children) >= 7, 'expected sim, recorder and 5 controllers'
     proc.send_signal(sig)
     proc.communicate(timeout=60)
     assert proc.returncode != 0
     gone, alive = psutil.wait_procs(children, timeout=10)
-    assert not alive, f'left behind: {[p.cmdline() for p in alive]}'
+    assert not alive, f'left behind: {[command_line(p) for p in alive]}'
     series = read_swarm_states(bag)
     assert 10 < len(series) < 10001
     assert list(series.steps) == list(range(len(series))), 'steps missing in the bag'
@@ -124,11 +107,11 @@ def test_interrupted_trial_leaves_a_readable_bag_and_no_process(tmp_path, sig):
 
 def test_a_crashed_controller_is_survived_and_recorded(tmp_path):
     bag = tmp_path / 'bag'
-    proc = _experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed', '6',
-                       '--duration', '60', '--bag', str(bag), '--json')
-    _wait_for_steps(tmp_path / 'bag_logs', proc, settle_s=1.0)
+    proc = experiment('trial', '--robots', '5', '--prey-distance', '1.8', '--seed', '6',
+                      '--duration', '60', '--bag', str(bag), '--json')
+    wait_for_stepping(tmp_path / 'bag_logs', proc, settle_s=1.0)
     victim = [p for p in psutil.Process(proc.pid).children(recursive=True)
-              if '__ns:=/sbot_2' in ' '.join(p.cmdline())]
+              if '__ns:=/sbot_2' in command_line(p)]
     assert len(victim) == 1
     victim[0].kill()
     out, err = proc.communicate(timeout=300)
@@ -152,15 +135,15 @@ def test_a_lagging_recorder_still_gets_every_step_into_the_bag(tmp_path):
     longer than any fixed grace period) instead of closing the bag under it."""
     spec = SPEC.with_(seed=23, robots=3, duration=3.0)
     bag = tmp_path / 'bag'
-    proc = _experiment('trial', '--robots', '3', '--prey-distance', '1.8', '--seed', '23',
-                       '--duration', '3', '--p-expl-to-chain', '0.05', '--bag', str(bag),
-                       '--json')
+    proc = experiment('trial', '--robots', '3', '--prey-distance', '1.8', '--seed', '23',
+                      '--duration', '3', '--p-expl-to-chain', '0.05', '--bag', str(bag),
+                      '--json')
     deadline = time.monotonic() + 120
     recorder = []
     while not recorder and time.monotonic() < deadline:
         assert proc.poll() is None, proc.stderr.read()
         recorder = [p for p in psutil.Process(proc.pid).children(recursive=True)
-                    if f'bag:={bag}' in ' '.join(p.cmdline())]
+                    if f'bag:={bag}' in command_line(p)]
         time.sleep(0.05)
     assert recorder, 'no recorder process'
     logs = tmp_path / 'bag_logs'
@@ -186,13 +169,12 @@ class _HangsOnceGraph(TrialGraph):
     def __init__(self, marker) -> None:
         self.marker = marker
 
-    def controller_commands(self, spec: TrialSpec, params_file) -> list:
-        commands = super().controller_commands(spec, params_file)
-        name, cmd = commands[1]
+    def controllers(self, spec: TrialSpec, files) -> list:
+        table = super().controllers(spec, files)
         script = f'if [ -e "{self.marker}" ]; then exec "$@"; fi; touch "{self.marker}"; ' \
             'exec sleep 600'
-        commands[1] = (name, ['sh', '-c', script, 'sh', *map(str, cmd)])
-        return commands
+        table[1] = replace(table[1], prefix=('sh', '-c', script, 'sh'))
+        return table
 
 
 def test_a_controller_that_never_joins_is_restarted_before_step_0(tmp_path):

@@ -1,0 +1,118 @@
+"""The manager's own node in the trial's domain: it follows /sim/swarm_state (the live score,
+progress, the trial's end) and the recorder's reports, and starts the paused sim."""
+
+from dataclasses import dataclass
+import os
+
+import numpy as np
+from sbot_core.experiments.scoring import ScoreAccumulator, TrialScore
+from sbot_core.experiments.trial_spec import TrialSpec
+
+
+@dataclass
+class TrialProgress:
+    """What the manager has heard of the trial so far."""
+
+    step: int = -1                  # the last /sim/swarm_state step
+    recorded: int = -1              # the last step the recorder reports written
+    unmatched: int | None = None    # recorded topics still without a matched publisher
+    faults: int = 0                 # robot-steps whose command timed out
+    done: bool = False              # the last step, or success under stop_on_success
+
+
+class TrialMonitor:
+    """Nothing of ROS until `open()`, so that `close()` can always be called."""
+
+    def __init__(self, spec: TrialSpec, progress=None) -> None:
+        self.spec = spec
+        self.progress = progress
+        self.state = TrialProgress()
+        self.node = None
+        self._context = None
+        self._executor = None
+        self._accumulator = ScoreAccumulator(seed=spec.seed, strategy=spec.strategy)
+
+    def open(self, domain_id: int) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import String, UInt64
+        from std_srvs.srv import Trigger
+        from swarm_interfaces.msg import SwarmState
+
+        self._context = rclpy.Context()
+        # Same domain as the trial, discovery on loopback (read by rclpy.init); no signal
+        # handlers of rclpy's: Ctrl-C is the manager's to handle.
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        rclpy.init(context=self._context, domain_id=domain_id,
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        node = self.node = rclpy.create_node('experiment_manager', context=self._context)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(node)
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self._state_sub = node.create_subscription(
+            SwarmState, '/sim/swarm_state', self._on_state,
+            QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        node.create_subscription(String, '/sim/faults',
+                                 lambda m: node.get_logger().warning(m.data), 10)
+        self._start_client = node.create_client(Trigger, '/sim/start')
+        node.create_subscription(UInt64, '/recorder/swarm_state_step',
+                                 lambda m: setattr(self.state, 'recorded', m.data), reliable)
+        node.create_subscription(UInt64, '/recorder/unmatched',
+                                 lambda m: setattr(self.state, 'unmatched', m.data), reliable)
+
+    def _on_state(self, msg) -> None:
+        positions = np.array([(r.x, r.y) for r in msg.robots])
+        colours = np.array([r.colour for r in msg.robots], dtype=np.uint8)
+        prey = (msg.prey.x, msg.prey.y) if msg.has_prey else None
+        score = self._accumulator.add(msg.step, positions, colours, (msg.nest.x, msg.nest.y),
+                                      prey)
+        self.state.step = msg.step
+        self.state.faults += sum(1 for r in msg.robots if r.fault)
+        if self.progress is not None:
+            self.progress(msg.step, self.spec.steps, score)
+        if msg.step >= self.spec.steps or (self.spec.stop_on_success and score.prey_reached):
+            self.state.done = True
+
+    @property
+    def is_open(self) -> bool:
+        return self.node is not None
+
+    def spin_once(self, timeout: float) -> None:
+        self._executor.spin_once(timeout_sec=timeout)
+
+    def gaps(self) -> list[str]:
+        """What this manager still waits for before step 0: the recorder matched on every
+        topic it records (its own count), /sim/swarm_state matched here, /sim/start."""
+        missing = []
+        if self.state.unmatched is None:
+            missing.append('recorder: no /recorder/unmatched report yet')
+        elif self.state.unmatched:
+            missing.append(f'recorder: {self.state.unmatched} topics without a matched '
+                           'publisher')
+        if self._state_sub.get_publisher_count() == 0:
+            missing.append('manager <- /sim/swarm_state')
+        if not self._start_client.service_is_ready():
+            missing.append('/sim/start')
+        return missing
+
+    def start_sim(self, timeout: float = 10.0) -> None:
+        from std_srvs.srv import Trigger
+        future = self._start_client.call_async(Trigger.Request())
+        self._executor.spin_until_future_complete(future, timeout_sec=timeout)
+
+    def warning(self, text: str) -> None:
+        self.node.get_logger().warning(text)
+
+    def error(self, text: str) -> None:
+        self.node.get_logger().error(text)
+
+    def score(self) -> TrialScore:
+        return self._accumulator.result(t_exp=self.spec.duration)
+
+    def close(self) -> None:
+        if self.node is not None:
+            self.node.destroy_node()
+        if self._context is not None and self._context.ok():
+            import rclpy
+            rclpy.shutdown(context=self._context)
