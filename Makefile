@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := run
 ENV := source scripts/env.sh &&
 
-.PHONY: setup run test bench clean reproduce sweep-chain-formation sweep-goal-search
+.PHONY: setup run test bench clean reproduce results sweep-chain-formation sweep-goal-search
 
 setup:
 	@bash scripts/setup.sh
@@ -26,6 +26,10 @@ reproduce: setup
 	  --results docs/results/chain_formation.csv && \
 	  experiment sweep experiment_manager/config/sweeps/reproduction_goal_search.yaml \
 	  --results docs/results/goal_search.csv
+
+# docs/results.md and docs/results/figures/ from the results files (minutes; any time).
+results: setup
+	@$(ENV) experiment results
 
 clean:
 	rm -rf build install log

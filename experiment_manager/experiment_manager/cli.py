@@ -169,13 +169,36 @@ def _add_check_driver(sub) -> None:
                                              fromlist=['main']).main(a))
 
 
+SWEEPS = 'experiment_manager/config/sweeps'
+
+
+def _add_results(sub) -> None:
+    p = sub.add_parser('results', help='docs/results.md from the reproduction results files')
+    p.add_argument('--chain-formation', default='docs/results/chain_formation.csv',
+                   help='chain-formation results file (default: %(default)s)')
+    p.add_argument('--goal-search', default='docs/results/goal_search.csv',
+                   help='goal-search results file (default: %(default)s)')
+    p.add_argument('--chain-formation-sweep',
+                   default=f'{SWEEPS}/reproduction_chain_formation.yaml')
+    p.add_argument('--goal-search-sweep',
+                   default=f'{SWEEPS}/reproduction_goal_search.yaml')
+    p.add_argument('--template', default='docs/results/template.md')
+    p.add_argument('--out', default='docs/results.md')
+    p.add_argument('--figures', default='docs/results/figures')
+    p.add_argument('--no-figures', action='store_true', help='tables only (no matplotlib)')
+    p.add_argument('--check', action='store_true',
+                   help='write nothing; exit 1 if the document differs from what the files give')
+    p.set_defaults(func=lambda a: __import__('experiment_manager.results_cmd',
+                                             fromlist=['main']).main(a))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='experiment', description='s-bot chain-formation experiments on ROS 2.',
         epilog=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest='verb', required=True, metavar='VERB')
     for add in (_add_trial, _add_score, _add_inspect, _add_sweep, _add_plot, _add_replay,
-                _add_animate, _add_check_driver):
+                _add_animate, _add_check_driver, _add_results):
         add(sub)
     return parser
 

@@ -1,11 +1,5 @@
-"""Per-cell statistics of a sweep's results and the source's kind of figure: heat maps over the
-two log-scaled probabilities (no ROS).
-
-A cell is one (experiment, strategy, robot count, prey distance, P_expl->chain, P_chain->expl);
-its statistics pool the cell's seeds. An experiment is goal search when the prey distance is
-> 0, chain formation otherwise. Standard deviations are sample standard deviations (n - 1);
-a cell with one trial has none. The completion time of a goal-search trial that never found the
-prey is t_exp (SPEC section 7), so its mean and deviation include those trials at t_exp.
+"""The source's kind of figure for a sweep's cells: heat maps over the two log-scaled
+probabilities, and the per-cell summary tables (no ROS; the cells are sbot_core's).
 """
 
 from dataclasses import dataclass, field
@@ -20,54 +14,24 @@ from matplotlib.colors import Normalize  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sbot_core.experiments.sweep import latest_rows, STATUS_OK  # noqa: E402
-
-CHAIN_FORMATION = 'chain_formation'
-GOAL_SEARCH = 'goal_search'
-KIND_TITLES = {CHAIN_FORMATION: 'Chain formation', GOAL_SEARCH: 'Goal search'}
-STRATEGY_ORDER = ('static', 'aligning', 'moving')
+from sbot_core.experiments.cells import (  # noqa: E402, F401 (the cells, from here too)
+    Cell, CHAIN_FORMATION, GOAL_SEARCH, KIND_TITLES, STRATEGY_ORDER, SUMMARY_COLUMNS,
+    strategy_rank, summarise)
+from sbot_core.experiments.sweep import latest_rows  # noqa: E402, F401
 
 X_LABEL = r'$P_{\mathrm{chain}\rightarrow\mathrm{expl}}$ [per step]'
 Y_LABEL = r'$P_{\mathrm{expl}\rightarrow\mathrm{chain}}$ [per step]'
 
-#: Columns of the summary table (CSV), in order.
-SUMMARY_COLUMNS = ('experiment', 'strategy', 'robots', 'prey_distance', 'p_expl_to_chain',
-                   'p_chain_to_expl', 'trials', 'errors', 'duration', 'chains_mean',
-                   'chains_std', 'max_distance_mean', 'max_distance_std', 'success_rate',
-                   'completion_time_mean', 'completion_time_std')
 #: Markdown headers with units.
 SUMMARY_HEADERS = {
     'p_expl_to_chain': 'P_expl→chain [1/step]', 'p_chain_to_expl': 'P_chain→expl [1/step]',
     'trials': 'n', 'errors': 'failed', 'duration': 't_exp [s]',
     'chains_mean': 'chains mean', 'chains_std': 'chains std',
     'max_distance_mean': 'max dist. mean [m]', 'max_distance_std': 'max dist. std [m]',
-    'success_rate': 'success [%]', 'completion_time_mean': 'completion mean [s]',
+    'success_rate': 'success [%] (95 % CI)', 'completion_time_mean': 'completion mean [s]',
     'completion_time_std': 'completion std [s]', 'prey_distance': 'prey [m]',
     'robots': 'robots',
 }
-
-
-@dataclass
-class Cell:
-    experiment: str
-    strategy: str
-    robots: int
-    prey_distance: float
-    p_expl_to_chain: float
-    p_chain_to_expl: float
-    trials: int = 0
-    errors: int = 0
-    duration: float = math.nan
-    chains_mean: float = math.nan
-    chains_std: float = math.nan
-    max_distance_mean: float = math.nan
-    max_distance_std: float = math.nan
-    success_rate: float = math.nan          # [%]
-    completion_time_mean: float = math.nan  # [s]
-    completion_time_std: float = math.nan   # [s]
-
-    def as_row(self) -> dict:
-        return {c: getattr(self, c) for c in SUMMARY_COLUMNS}
 
 
 @dataclass(frozen=True)
@@ -91,49 +55,6 @@ MEASURES = (
     Measure('completion_time', 'completion time (t_exp when the prey is not found)',
             'completion time [s]', '{:.0f}', 'viridis_r', kinds=(GOAL_SEARCH,)),
 )
-
-
-def experiment_of(row: dict) -> str:
-    return GOAL_SEARCH if (row.get('prey_distance') or 0.0) > 0.0 else CHAIN_FORMATION
-
-
-def _mean_std(values: list) -> tuple[float, float]:
-    if not values:
-        return math.nan, math.nan
-    array = np.asarray(values, dtype=float)
-    return float(array.mean()), float(array.std(ddof=1)) if len(array) > 1 else math.nan
-
-
-def summarise(rows: list[dict]) -> list[Cell]:
-    """Cells of the (deduplicated) rows: ok trials give the statistics, failed ones are
-    counted in `errors`."""
-    groups: dict[tuple, list] = {}
-    for row in latest_rows(rows):
-        key = (experiment_of(row), row['strategy'], int(row['robots']),
-               float(row['prey_distance'] or 0.0), float(row['p_expl_to_chain']),
-               float(row['p_chain_to_expl']))
-        groups.setdefault(key, []).append(row)
-    cells = []
-    for key, members in groups.items():
-        cell = Cell(*key)
-        ok = [r for r in members if r['status'] == STATUS_OK]
-        cell.trials, cell.errors = len(ok), len(members) - len(ok)
-        if ok:
-            durations = {r['duration'] for r in ok}
-            cell.duration = durations.pop() if len(durations) == 1 else math.nan
-            cell.chains_mean, cell.chains_std = _mean_std([r['chains'] for r in ok])
-            cell.max_distance_mean, cell.max_distance_std = _mean_std(
-                [r['max_distance'] for r in ok])
-            if cell.experiment == GOAL_SEARCH:
-                cell.success_rate = 100.0 * float(np.mean([bool(r['success']) for r in ok]))
-                cell.completion_time_mean, cell.completion_time_std = _mean_std(
-                    [r['completion_time'] for r in ok])
-        cells.append(cell)
-    order = {s: i for i, s in enumerate(STRATEGY_ORDER)}
-    cells.sort(key=lambda c: (c.experiment, c.robots, c.prey_distance,
-                              order.get(c.strategy, 99), c.strategy, c.p_expl_to_chain,
-                              c.p_chain_to_expl))
-    return cells
 
 
 # ----------------------------------------------------------------------------------------------
@@ -180,6 +101,9 @@ def write_summary_markdown(cells: list[Cell], path: Path, source: str = '') -> P
             values = []
             for c in columns:
                 value = getattr(cell, c)
+                if c == 'success_rate' and not math.isnan(value):
+                    values.append(f'{value:.1f} ({cell.success_low:.1f}–{cell.success_high:.1f})')
+                    continue
                 if isinstance(value, float) and not math.isnan(value) \
                         and c not in ('p_expl_to_chain', 'p_chain_to_expl'):
                     value = f'{value:.1f}' if c in ('success_rate', 'completion_time_mean',
@@ -243,8 +167,7 @@ def _limits(measure: Measure | None, matrices: list, duration: float) -> tuple[f
 
 def draw_measure(cells: list[Cell], measure: Measure, title: str, out: Path) -> Path:
     """One figure: a column per strategy, a row for the mean (and one for the std)."""
-    strategies = sorted({c.strategy for c in cells},
-                        key=lambda s: (STRATEGY_ORDER.index(s) if s in STRATEGY_ORDER else 99, s))
+    strategies = sorted({c.strategy for c in cells}, key=strategy_rank)
     ys = sorted({c.p_expl_to_chain for c in cells})
     xs = sorted({c.p_chain_to_expl for c in cells})
     stats = [('mean', f'{measure.column}_mean' if measure.std else measure.column)]

@@ -155,7 +155,9 @@ def test_markdown_summary(plotted):
     assert 'success [%]' in text and 'max dist. mean [m]' in text
     line = next(line for line in text.splitlines()
                 if line.startswith('| moving | 0.1 | 0.001 | 4 | 1 |'))
-    assert '| 75.0 |' in line and f'| {statistics.mean(KNOWN_COMPLETION):.1f} |' in line
+    # 3 of 4: 75 %, with its 95 % Wilson interval
+    assert '| 75.0 (30.1–95.4) |' in line
+    assert f'| {statistics.mean(KNOWN_COMPLETION):.1f} |' in line
 
 
 def test_plot_reports_unusable_input(tmp_path, capsys):
