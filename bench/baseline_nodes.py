@@ -1,5 +1,5 @@
 """The bare lock-stepped ROS graph: the trial's processes and topics with trivial payloads and
-no work, the yardstick of bench_ros_graph.py (issue 7, target 2).
+no work, the yardstick of bench_ros_graph.py (target 2, docs/performance.md#ros-graph-trials).
 
     python bench/baseline_nodes.py sim --robots 10 --steps 1000
     python bench/baseline_nodes.py controller --ns /sbot_3

@@ -1,4 +1,5 @@
-"""Bag scoring speed (issue 7, target 3): a 10-robot, 1000 s bag scored in at most 1 s.
+"""Bag scoring speed (docs/performance.md#bag-scoring, target 3): a 10-robot, 1000 s bag
+scored in at most 1 s.
 
     python bench/bench_bag_scoring.py
 

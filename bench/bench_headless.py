@@ -1,4 +1,4 @@
-"""Headless trial speed and memory (issue 7, targets 1, 5 headless, 6): run_headless as it is.
+"""Headless trial speed and memory (docs/performance.md#headless-trials, targets 1, 5, 6).
 
 For 10, 50 and 100 robots (moving strategy, prey at 2.70 m, seed 1, no early stop) it runs the
 full trial through the real `run_headless`, each run in a fresh subprocess, and prints wall
@@ -9,7 +9,7 @@ timing wrappers around the world's and controllers' functions gives the split of
 physics, camera, proximity, controllers, bookkeeping (readings, scoring, the loop with LEDs and
 wheels); its score is checked too.
 
-More than 10 robots do not fit the spec's start area (r_init 0.5 m); as in bench_sim_step.py,
+More than 10 robots do not fit the default start area (r_init 0.5 m); as in bench_sim_step.py,
 r_init grows so that the start density equals that of 10 robots within 0.5 m.
 
 The machine is shared: CPU time (time.process_time of the trial's process) is the figure other

@@ -1,4 +1,5 @@
-"""ROS-graph trial speed and memory (issue 7, targets 2 and 5), side by side with the bare graph.
+"""ROS-graph trial speed and memory (docs/performance.md#ros-graph-trials, targets 2 and 5),
+side by side with the bare graph.
 
     python bench/bench_ros_graph.py                 # 10 robots, then 20 and 50
     python bench/bench_ros_graph.py --robots 10 --steps 600

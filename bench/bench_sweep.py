@@ -1,4 +1,5 @@
-"""Sweep throughput on Dask (issue 7, target 4): 2 workers at least 1.8x the trials per hour of 1.
+"""Sweep throughput on Dask (docs/performance.md#sweeps, target 4): 2 workers at least 1.8x
+the trials per hour of 1.
 
     python bench/bench_sweep.py
     python bench/bench_sweep.py --trials 16 --duration 200 --repeat 3

@@ -1,4 +1,5 @@
-"""Every benchmark of issue 7 in one command (`make bench`), each printing its own figures.
+"""Every benchmark of docs/performance.md in one command (`make bench`), each printing its
+own figures.
 
     python bench/run_all.py            # all
     python bench/run_all.py headless   # one or more of: headless sim ros bag sweep pacing

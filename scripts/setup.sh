@@ -73,7 +73,7 @@ fi
 # 3. The ROS wheels were built on a manylinux image: their exported CMake files name that
 #    image's Python and numpy include directories (/opt/python/cp311-cp311/...), which do not
 #    exist here, and the rosidl Python typesupport build of swarm_interfaces fails on them
-#    (SPEC section 9). Point them at this interpreter's include dir and the venv's numpy.
+#    (docs/design.md#platform). Point them at this interpreter's include dir and the venv's numpy.
 #    Idempotent: only files that still name the foreign prefix are rewritten.
 py_inc=$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
 np_inc=$("$VENV/bin/python" -c 'import numpy; print(numpy.get_include())')

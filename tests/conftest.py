@@ -2,7 +2,7 @@
 
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST is set before anything imports rclpy, and every test
 leases a ROS domain id that no other test (or concurrent trial) holds, so tests never hear each
-other or anything else (SPEC section 8).
+other or anything else (docs/design.md#discovery).
 """
 
 import os

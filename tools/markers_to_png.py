@@ -8,7 +8,8 @@
 It draws what the markers say, not what the world is: every CYLINDER marker (nest, prey,
 s-bots) as a disc of its own scale and colour, every ARROW marker (the robots' headings) as an
 arrow along its orientation, in the markers' frame (x right, y up, metres). It needs no RViz2:
-on this machine there is none (SPEC section 9). From Python, `render(marker_array, path)` draws
+on this machine there is none (docs/design.md#platform). From Python,
+`render(marker_array, path)` draws
 a MarkerArray already at hand and returns what it drew, per marker namespace.
 """
 

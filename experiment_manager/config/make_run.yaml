@@ -1,4 +1,5 @@
-# The main job of `make run`: one goal-search trial through the ROS graph (SPEC section 10).
+# The main job of `make run`: one goal-search trial through the ROS graph
+# (docs/design.md#experiments).
 strategy: moving
 robots: 10
 prey_distance: 1.80       # [m] the simplest goal-search set-up: n = 3 chain members

@@ -65,7 +65,8 @@ def _add_trial(sub) -> None:
 
 def _add_score(sub) -> None:
     p = sub.add_parser('score', help='score recorded bags',
-                       description='Score bags from their /sim/swarm_state (SPEC section 7).')
+                       description='Score bags from their /sim/swarm_state '
+                                   '(docs/design.md#scoring).')
     p.add_argument('bags', nargs='+', help='bag folders')
     p.add_argument('--json', action='store_true', help='one JSON object per bag')
     p.add_argument('--recover', action='store_true',

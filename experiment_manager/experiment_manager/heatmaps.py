@@ -5,7 +5,7 @@ A cell is one (experiment, strategy, robot count, prey distance, P_expl->chain, 
 its statistics pool the cell's seeds. An experiment is goal search when the prey distance is
 > 0, chain formation otherwise. Standard deviations are sample standard deviations (n - 1);
 a cell with one trial has none. The completion time of a goal-search trial that never found the
-prey is t_exp (SPEC section 7), so its mean and deviation include those trials at t_exp.
+prey is t_exp (docs/design.md#scoring), so its mean and deviation include those trials at t_exp.
 """
 
 from dataclasses import dataclass, field

@@ -4,7 +4,7 @@
 
 Messages are never deserialized on this path: the CDR bytes rclpy receives go to the bag as
 they are, with the custom message definitions registered so the bag is self-describing
-(SPEC section 8). The bag is closed (footer, summary, metadata.yaml) on Ctrl-C, SIGTERM and
+(docs/design.md#bags). The bag is closed (footer, summary, metadata.yaml) on Ctrl-C, SIGTERM and
 any error, so an interrupted trial still leaves a finished, readable bag.
 """
 
@@ -45,7 +45,7 @@ OPTIONAL_TOPICS = frozenset({'/sim/faults', '/sim/intruders', '/sim/markers', '/
 
 
 def trial_topics(robot_count: int, record_sensors: bool) -> dict:
-    """Topic -> (message class, ROS type name) recorded by default (SPEC section 8 + issue)."""
+    """Topic -> (message class, ROS type name) recorded by default (docs/design.md#bags)."""
     topics = {
         '/clock': (Clock, 'rosgraph_msgs/msg/Clock'),
         '/sim/swarm_state': (sm.SwarmState, 'swarm_interfaces/msg/SwarmState'),

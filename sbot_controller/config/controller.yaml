@@ -1,4 +1,4 @@
-# The controller parameters of the source (Table 3.3; SPEC section 3), SI units.
+# The controller parameters of the source (Table 3.3; docs/design.md#parameters), SI units.
 # Use: controller --ros-args -r __ns:=/sbot_0 --params-file controller.yaml -p seed:=1
 /**:
   ros__parameters:

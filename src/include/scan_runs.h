@@ -1,5 +1,6 @@
 /*
- * The runs of equal colour around a camera ring (SPEC section 4), shared by _kernels.runs and
+ * The runs of equal colour around a camera ring (docs/design.md#geometry), shared by
+ * _kernels.runs and
  * the compiled control step (_control.c). perception.perceive_reference is the definition.
  */
 

@@ -4,7 +4,7 @@ the intruders, anything else that publishes on them.
 Robot i's commands (`/sbot_<i>/wheel_speeds`, `/sbot_<i>/led`) come from its controller: a
 node named `controller` in the namespace `/sbot_<i>` (one process per robot, or all of them in
 one process, the same names). Loopback-only discovery keeps other machines out, but any process
-of this host that joins the trial's domain can publish there (docs/design.md, threat model).
+of this host that joins the trial's domain can publish there (docs/design.md#threat-model).
 The sim and the recorder ask the ROS graph for every command topic's publishers now and then
 and give them to `CommandWatch`, which says which are intruders: a publisher with another name
 or namespace, or one with the right name whose endpoint (its GID) is not the one first seen

@@ -1,4 +1,4 @@
-"""Every random number of a trial derives from the trial's one seed (SPEC section 6).
+"""Every random number of a trial derives from the trial's one seed (docs/design.md#determinism).
 
 A trial seed (a non-negative int) is the entropy of a numpy SeedSequence. Each consumer gets its
 own child sequence, identified by a fixed spawn key, so the streams are statistically independent

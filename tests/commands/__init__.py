@@ -1,1 +1,1 @@
-"""Sweeps, plots, replay and animation (issue 6)."""
+"""Sweeps, plots, replay and animation."""

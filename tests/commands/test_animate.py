@@ -1,4 +1,4 @@
-"""`experiment animate BAG OUT` (issue 6): a GIF with one frame every N steps and the last,
+"""`experiment animate BAG OUT`: a GIF with one frame every N steps and the last,
 drawn from /sim/swarm_state with the robots' /status; MP4 refused clearly without ffmpeg."""
 
 import shutil

@@ -1,4 +1,4 @@
-"""`experiment plot` (issue 6): heat maps and summary tables from a fixture results file with
+"""`experiment plot`: heat maps and summary tables from a fixture results file with
 known values, for both experiments in one file."""
 
 import csv

@@ -1,4 +1,4 @@
-"""`experiment replay BAG` (issue 6): a live subscriber in another process receives the bag's
+"""`experiment replay BAG`: a live subscriber in another process receives the bag's
 messages in order, paced by --rate, on the bag's sim time (/clock recorded or synthesized)."""
 
 import os

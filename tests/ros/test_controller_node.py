@@ -1,4 +1,5 @@
-"""The `controller` node in its own process, fed over DDS (SPEC sections 3, 5; issue 3).
+"""The `controller` node in its own process, fed over DDS (docs/design.md#contract,
+docs/design.md#controller).
 
 Each test starts the installed executable as `ros2 run` would, in its own ROS domain, talks to
 it from a test node (camera_scan + proximity in; wheel_speeds, led, status out) and compares its

@@ -1,4 +1,4 @@
-"""/sim/markers looked at as a picture (issue 4): a running sim's MarkerArray rendered from
+"""/sim/markers looked at as a picture: a running sim's MarkerArray rendered from
 above by tools/markers_to_png.py shows the nest, the prey and every robot in its LED colour."""
 
 from collections import deque

@@ -1,4 +1,4 @@
-"""The `sim` node in its own process (SPEC sections 3, 8; issue 4).
+"""The `sim` node in its own process (docs/design.md#contract, docs/design.md#lock-step).
 
 The test plays the controllers: it answers each robot's camera_scan with WheelSpeeds and
 LedColour of that step, and watches /clock, /sim/swarm_state, /sim/markers and /sim/faults.

@@ -1,4 +1,4 @@
-# Chain formation (SPEC section 10; source section 4.1), full size:
+# Chain formation (docs/design.md#experiments; source section 4.1), full size:
 # 2 robot counts x 3 strategies x 10 x 10 probabilities x 100 seeds = 60,000 trials of 1000 s.
 # Run:  experiment sweep experiment_manager/config/sweeps/chain_formation.yaml
 #       (--scheduler tcp://HOST:8786 for a cluster; rerun the same command to resume)

@@ -1,4 +1,5 @@
-# Goal search (SPEC section 10; source section 5.1), full size: 10 robots, 10 x 10 probabilities,
+# Goal search (docs/design.md#experiments; source section 5.1), full size: 10 robots,
+# 10 x 10 probabilities,
 # prey at 1.80, 2.25, 2.70 m for every strategy and also at 3.15, 3.60, 4.05 m for moving,
 # 100 seeds: (3 x 3 + 3) x 100 x 100 = 120,000 trials of at most 1000 s.
 # Run:  experiment sweep experiment_manager/config/sweeps/goal_search.yaml

@@ -206,7 +206,7 @@ class BagRecorder:
         return self
 
     def __exit__(self, exc_type, exc, traceback) -> bool:
-        # finish the bag even when the trial failed or was interrupted (SPEC section 8)
+        # finish the bag even when the trial failed or was interrupted (docs/design.md#bags)
         self.close()
         return False
 

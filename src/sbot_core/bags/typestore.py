@@ -1,6 +1,6 @@
 """The swarm_interfaces message types for the rosbags library, read from the package's own files.
 
-Bags are written and read with `rosbags` (pure Python, no rclpy; SPEC sections 8 and 9). rosbags
+Bags are written and read with `rosbags` (pure Python, no rclpy; docs/design.md#bags). rosbags
 knows the standard Jazzy types but not ours, so this module parses swarm_interfaces/msg/*.msg and
 srv/*.srv — the same files rosidl builds from, so there is no second copy of a definition to
 drift — and registers them in a Jazzy typestore.
@@ -20,7 +20,7 @@ from rosbags.typesys.store import Typestore
 PACKAGE = 'swarm_interfaces'
 #: Environment variable naming the interface package directory (the one holding msg/ and srv/).
 ENV_DIR = 'SWARM_INTERFACES_DIR'
-#: Bag topic of the simulator's ground truth, and its type (SPEC section 3).
+#: Bag topic of the simulator's ground truth, and its type (docs/design.md#topics).
 SWARM_STATE_TOPIC = '/sim/swarm_state'
 SWARM_STATE = f'{PACKAGE}/msg/SwarmState'
 ROBOT_STATE = f'{PACKAGE}/msg/RobotState'

@@ -1,5 +1,5 @@
 /*
- * The whole control step of one robot, compiled (issue 7): input checks, perception,
+ * The whole control step of one robot, compiled (docs/performance.md): input checks, perception,
  * transitions (conditions 1-9), behaviours (eq. 3.1-3.12) and the motor function (3.4.3.4).
  *
  * The definition is the Python: readings.CameraReading/ProximityReading.validate,
@@ -177,7 +177,7 @@ add_object(const scan_run *run, void *context)
 static vec2
 adjust_distance(double d, double alpha, double d_desired, double d_camera)
 {
-    const double k = (d - d_desired) / d_camera;           /* eq. 3.1 / 3.5, sign: SPEC 5 */
+    const double k = (d - d_desired) / d_camera;  /* eq. 3.1 / 3.5, docs/design.md#deviations */
     return (vec2){k * cos(alpha), k * sin(alpha)};
 }
 

@@ -4,7 +4,7 @@ Every behaviour returns a desired-motion vector in the robot frame (x ahead, y t
 angles counter-clockwise from the heading, REP 103). Vectors are plain (x, y) float tuples:
 for 2-vectors that is several times faster than numpy and bit-for-bit deterministic.
 An angle `alpha` is always the bearing OF the perceived object, as Figure 3.8 draws it
-(SPEC section 5).
+(docs/design.md#controller).
 """
 
 import math
@@ -30,7 +30,8 @@ def adjust_distance(d: float, alpha: float, d_desired: float, d_camera: float) -
 
     Printed, 3.1/3.5 read (d_desired - d) / d_camera * (cos a, sin a), which with alpha the
     object's bearing pushes a robot that is too far and pulls one that is too close - the
-    opposite of what the text says. The text wins (SPEC section 5), so the sign is flipped:
+    opposite of what the text says. The text wins, so the sign is flipped
+    (docs/design.md#deviations):
     attraction when d > d_desired, repulsion when d < d_desired. d, d_desired, d_camera [m].
     """
     k = (d - d_desired) / d_camera
@@ -41,7 +42,8 @@ def adjust_distance_lost(objects: Iterable[tuple[float, float]], d_lost: float,
                          d_camera: float) -> Vec2:
     """Eq. 3.12: adjust distance to each detected robot, summed; objects are (d [m], alpha).
 
-    Same sign correction as adjust_distance (SPEC section 5): each term attracts a robot that
+    Same sign correction as adjust_distance (docs/design.md#deviations): each term attracts
+    a robot that
     is farther than d_lost and repels a nearer one.
     """
     x = y = 0.0

@@ -23,7 +23,7 @@ def motion_vector(state: ControllerState, perception: Perception,
         return ZERO                                       # waits for robots (3.4.3.3)
     f_ac = avoid_collisions(perception.prox_angles, perception.prox_activations)  # eq. 3.3
     if state.state == State.LOST_CHAIN:
-        # Eq. 3.12 (sign as in SPEC section 5), weighted by the adjust distance gain g_ad.
+        # Eq. 3.12 (sign: docs/design.md#deviations), weighted by the adjust distance gain g_ad.
         f_ad = adjust_distance_lost(((o.distance, o.bearing) for o in perception.robots()),
                                     params.d_lost, params.d_camera)
         return weighted_sum((params.g_ad, f_ad), (params.g_ac, f_ac))
@@ -39,7 +39,7 @@ def motion_vector(state: ControllerState, perception: Perception,
     if chosen is None:
         return weighted_sum((params.g_ac, f_ac))          # just released, no member in sight
     f_ad = adjust_distance(chosen.distance, chosen.bearing, params.d_expl,
-                           params.d_camera)               # eq. 3.1 (sign: SPEC section 5)
+                           params.d_camera)               # eq. 3.1, docs/design.md#deviations
     f_mp = move_perpendicular(chosen.bearing)             # eq. 3.2
     return weighted_sum((params.g_ad, f_ad), (params.g_mp, f_mp), (params.g_ac, f_ac))  # 3.4
 
@@ -52,7 +52,7 @@ def _member_vector(state: ControllerState, perception: Perception,
     if predecessor is None:
         return ZERO                                       # no reference point: remain still
     f_ad = adjust_distance(predecessor.distance, predecessor.bearing, params.d_chain,
-                           params.d_camera)               # eq. 3.5 (sign: SPEC section 5)
+                           params.d_camera)               # eq. 3.5, docs/design.md#deviations
     f_ac = avoid_collisions(perception.prox_angles, perception.prox_activations)  # eq. 3.3
     terms = [(params.g_ad, f_ad), (params.g_ac, f_ac)]
     counterpart = perception.closest(state.colour)

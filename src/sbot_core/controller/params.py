@@ -54,7 +54,7 @@ class ControllerParams:
     g_merge: float = _gain(1.0, 'gain of the merge behaviour (eq. 3.7)')
     #: Not in the source, which is silent on a member that has lost its predecessor for good:
     #: after this long without a link to it, it leaves the chain (condition 10). Longer than a
-    #: passing explorer hides a predecessor (docs/design.md, deviations).
+    #: passing explorer hides a predecessor (docs/design.md#deviations).
     t_orphan: float = setting(20.0, 'a member without a link to its predecessor this long '
                               'leaves the chain (not in the source)', '[s]', low=0.0,
                               low_open=True, high=3600.0)

@@ -1,7 +1,7 @@
 """From raw camera and proximity readings to the objects the controller reasons about.
 
 A perceived object is a maximal run of adjacent camera bearings showing the same colour
-(SPEC section 4): its distance is the run's smallest range (centre of this robot to the
+(docs/design.md#geometry): its distance is the run's smallest range (centre of this robot to the
 object's surface), its bearing the run's centre. The scan is a ring, so a run may wrap from the
 last bearing to the first. This runs 10 robots x 10,000 steps per trial, hence numpy for the
 run boundaries and plain Python floats afterwards.
@@ -176,7 +176,7 @@ class Perception:
         return [o for o in self.objects if o.colour in wanted]
 
     def members(self) -> list[PerceivedObject]:
-        """Chain-members, the nest included (source 3.4.1, SPEC section 5), in scan order.
+        """Chain-members, the nest included (source 3.4.1, docs/design.md#geometry), in scan order.
 
         The list is computed once per perception and shared: do not modify it."""
         return self._members

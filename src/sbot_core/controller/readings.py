@@ -68,7 +68,7 @@ class CameraReading:
         return readings
 
     def validate(self, expected_increment: float = float(CAMERA_ANGLE_INCREMENT)) -> None:
-        """Raise InvalidReading when the scan is malformed (SPEC section 5)."""
+        """Raise InvalidReading when the scan is malformed (docs/design.md#controller)."""
         n = len(self.ranges)
         if n == 0:
             raise InvalidReading('camera scan has no bearings')

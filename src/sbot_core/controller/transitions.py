@@ -1,6 +1,6 @@
 """The complete state model (source 3.4.2, Figure 3.6): how a robot's state follows from its
 last state and this step's perception, conditions 1-9 of Tables 3.1 and 3.2, and condition 10
-(link lost), which is not in the source (docs/design.md, deviations).
+(link lost), which is not in the source (docs/design.md#deviations).
 
 At most one main-state transition happens per step; the sub-state changes (conditions 7, 8, 9)
 are evaluated in the same step.
@@ -98,7 +98,7 @@ def _explorer_transition(state: ControllerState, perception: Perception, u: floa
 
 
 def _become_member(target_colour: int, perception: Perception) -> ControllerState:
-    """Light up as the successor of the joined member (source 3.4.1, SPEC section 5)."""
+    """Light up as the successor of the joined member (source 3.4.1, docs/design.md#controller)."""
     own = colours.successor(target_colour)
     return ControllerState(_member_sub_state(own, perception)[0], own, prev_colour=target_colour)
 
@@ -124,7 +124,7 @@ def _member_transition(state: ControllerState, perception: Perception, u: float,
     released = ControllerState(State.BACKWARD_EXPLORER)
     unseen = 0 if linked_to_chain(state, perception) else state.unlinked_steps + 1
     # A member that sees the prey never leaves: neither condition 2 nor condition 3 (it is
-    # the end of the path the swarm is looking for; SPEC section 5, source 3.4.1).
+    # the end of the path the swarm is looking for; docs/design.md#controller, source 3.4.1).
     if not perception.sees(colours.PREY):
         if merge_releases(state, perception, params):
             return released, Condition.MERGED                           # condition 3
@@ -133,7 +133,7 @@ def _member_transition(state: ControllerState, perception: Perception, u: float,
         if unseen >= params.orphan_steps:
             # Not in the source: a member without a link to its predecessor for t_orphan is
             # cut off from the nest for good, and a lit member there would only mislead
-            # explorers; it leaves as a released robot does (README, deviations).
+            # explorers; it leaves as a released robot does (docs/design.md#deviations).
             return released, Condition.LINK_LOST
     sub_state, condition = _member_sub_state(state.colour, perception)   # conditions 7, 8
     if sub_state is state.state:
@@ -147,7 +147,8 @@ def _member_transition(state: ControllerState, perception: Perception, u: float,
 def merge_releases(state: ControllerState, perception: Perception,
                    params: ControllerParams) -> bool:
     """Condition 3: the closest same-colour member is nearer than d_merge (gap d - r_sbot,
-    SPEC section 4) and is seen clockwise from the predecessor, i.e. the signed angle from the
+    docs/design.md#geometry) and is seen clockwise from the predecessor, i.e. the signed angle
+    from the
     predecessor's bearing to the counterpart's, in (-pi, pi], is negative (Figure 3.11).
     Without a perceived predecessor there is no reference, so the member does not release.
     Both are sightings (Perception.closest_sighted): a member touched by an explorer would

@@ -34,7 +34,7 @@ def score_series(series: SwarmSeries, params: ScoringParams | None = None,
 
 def score_bag(bag_path, params: ScoringParams | None = None, t_exp: float | None = None,
               seed: int | None = None, strategy: str | None = None) -> TrialScore:
-    """Read a bag's /sim/swarm_state and score the trial (docs/design.md, scoring)."""
+    """Read a bag's /sim/swarm_state and score the trial (docs/design.md#scoring)."""
     return score_series(read_swarm_states(bag_path), params, t_exp, seed, strategy)
 
 

@@ -44,7 +44,7 @@ def chain(n: int, angle: float = 0.0, offset: float = 0.0,
           world: WorldParams = WorldParams(), d_chain: float = ControllerParams().d_chain,
           yaw: float | None = None) -> list[Placed]:
     """A straight chain of n members from the nest along `angle` [rad], each at exactly
-    d_chain from its predecessor's surface (SPEC section 4's geometry), shifted sideways by
+    d_chain from its predecessor's surface (docs/design.md#geometry), shifted sideways by
     `offset` [m] (to the left of the direction); headings across the chain unless given."""
     ux, uy = math.cos(angle), math.sin(angle)
     vx, vy = -uy, ux                                     # to the left of the chain

@@ -1,4 +1,4 @@
-"""Trial scoring from the simulator's ground truth (SPEC section 7), without ROS.
+"""Trial scoring from the simulator's ground truth (docs/design.md#scoring), without ROS.
 
 The chain graph of one step has the nest and every robot showing BLUE, GREEN or RED as nodes.
 An edge X -> Y exists when Y's colour is the successor of X's (NEST -> BLUE -> GREEN -> RED ->
@@ -50,7 +50,7 @@ _MEMBER_TABLE[list(colours.MEMBER_COLOURS)] = True
 
 @dataclass(frozen=True)
 class ScoringParams:
-    """Geometry and timing the score depends on (SPEC sections 4, 6, 7), SI units."""
+    """Geometry and timing the score depends on (docs/design.md#scoring), SI units."""
 
     r_nest: float = 0.12     # [m] nest radius
     r_prey: float = 0.12     # [m] prey radius
@@ -105,7 +105,7 @@ class SeriesScore:
 
 @dataclass(eq=False)
 class TrialScore:
-    """A trial's result (SPEC sections 3 and 7) and the time series behind it."""
+    """A trial's result (docs/design.md#scoring) and the time series behind it."""
 
     success: bool               # goal search: the prey was reached; always False without prey
     completion_time: float      # [s] first step with the prey reached, else t_exp
@@ -122,7 +122,8 @@ class TrialScore:
     prey_reached_series: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     def to_json_dict(self) -> dict:
-        """The one-object-per-trial JSON of `experiment trial|score --json` (SPEC section 3);
+        """The one-object-per-trial JSON of `experiment trial|score --json`
+        (docs/design.md#json-output);
         scalars only, so it stays one short line per trial."""
         return {
             'success': bool(self.success),

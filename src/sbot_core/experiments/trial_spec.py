@@ -19,7 +19,7 @@ from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 T_EXP = 1000.0            # [s] duration of one experiment (Table 4.1)
 PROBABILITY_GRID = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)  # (4.1.1)
 PREY_CHAIN_LENGTHS = (3, 4, 5, 6, 7, 8)  # n of source 5.1.1
-PREY_DISTANCES = (1.80, 2.25, 2.70, 3.15, 3.60, 4.05)  # [m] (docs/design.md, geometry)
+PREY_DISTANCES = (1.80, 2.25, 2.70, 3.15, 3.60, 4.05)  # [m] (docs/design.md#geometry)
 
 
 class SpecError(FieldError):

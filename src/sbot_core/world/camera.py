@@ -2,7 +2,8 @@
 
 This is the source's own method (3.3.2): no image is rendered; for each of the 360 bearings the
 camera reports the distance to, and the colour of, the first body the ray from the robot's centre
-meets (SPEC section 4). All bodies are upright cylinders, so in the plane they are circles and a
+meets (docs/design.md#geometry). All bodies are upright cylinders, so in the plane they are
+circles and a
 ray cast is an exact ray-circle intersection. Bodies occlude what is behind them; a robot never
 sees its own body.
 

@@ -27,7 +27,7 @@ class ProximityModel:
 
 @dataclass(frozen=True)
 class WorldParams:
-    """World and experiment parameters (source Table 4.1, SPEC sections 4 and 6)."""
+    """World and experiment parameters (source Table 4.1, docs/design.md#world)."""
 
     r_sbot: float = 0.059            # [m]
     sbot_height: float = 0.06        # [m]

@@ -1,4 +1,4 @@
-"""Start configuration of a trial: robots around the nest, the prey (SPEC section 6).
+"""Start configuration of a trial: robots around the nest, the prey (docs/design.md#world).
 
 The nest is at the origin. Each robot's centre is drawn area-uniformly from the annulus between
 the nest's surface (the robot's body must lie outside the nest) and `r_init`; a draw that

@@ -3,7 +3,7 @@
 One World owns one pybullet physics server in DIRECT mode (its own physicsClientId), so several
 Worlds in one process, or in one thread after another, never share state.
 
-Physics model (decided here, SPEC sections 4 and 6):
+Physics model (docs/design.md#world):
 - s-bots are cylinders (r_sbot, sbot_height, sbot_mass); nest and prey are static cylinders
   (mass 0). There is no gravity and no ground: the world is planar and the wheels are kinematic.
 - At each control step every robot's base velocity is set from differential-drive kinematics,
@@ -39,7 +39,7 @@ from sbot_core.controller.readings import (
     CAMERA_ANGLE_INCREMENT, CameraReading, ProximityReading, WheelCommand)
 from sbot_core.seeding import sensor_noise_rng
 
-NEST_XY = (0.0, 0.0)  # [m] the nest sits at the origin (SPEC section 4)
+NEST_XY = (0.0, 0.0)  # [m] the nest sits at the origin (docs/design.md#geometry)
 ROLL_PITCH_INERTIA = 1e3  # [kg m^2] about x and y: keeps the cylinders upright in contacts
 #: The LED colours a robot can show (set_led), as a set for the whole swarm's check at once.
 _ROBOT_COLOURS = frozenset(col.ROBOT_COLOURS)

@@ -1,4 +1,4 @@
-"""Behaviour vectors (source eq. 3.1-3.12, sign of adjust distance per SPEC section 5)."""
+"""Behaviour vectors (source eq. 3.1-3.12, sign of adjust distance: docs/design.md#deviations)."""
 
 import math
 

@@ -269,7 +269,8 @@ def test_condition2_needs_the_predecessor():
 
 
 def test_member_that_has_lost_its_predecessor_for_t_orphan_leaves():
-    """Not in the source (README, deviations): t_orphan without a sighting of the predecessor
+    """Not in the source (docs/design.md#deviations): t_orphan without a sighting of the
+    predecessor
     colour, and the member leaves as a backward-explorer (condition 10). A sighting is at
     least two bearings wide (one misread bearing can show any colour); a member that sees the
     prey stays."""

@@ -1,4 +1,5 @@
-"""Perceived objects from camera scans: runs, wrap-around, occlusion, width (SPEC section 4)."""
+"""Perceived objects from camera scans: runs, wrap-around, occlusion, width
+(docs/design.md#geometry)."""
 
 import math
 import timeit

@@ -1,4 +1,4 @@
-"""Scoring of constructed swarm states (SPEC section 7)."""
+"""Scoring of constructed swarm states (docs/design.md#scoring)."""
 
 import json
 import math
@@ -124,7 +124,7 @@ def test_nest_position_is_used():
 
 
 def naive_step(positions, codes, nest, prey, params=P):
-    """Reference: the SPEC's words as plain Python."""
+    """Reference: the rules of docs/design.md#scoring as plain Python."""
     nodes = [(tuple(nest), colours.NEST, params.r_nest)] + [
         (tuple(p), int(c), params.r_sbot) for p, c in zip(positions, codes)]
     members = [i for i, n in enumerate(nodes) if n[1] in colours.MEMBER_COLOURS]

@@ -1,4 +1,4 @@
-"""Sweeps (issue 6): grid expansion, trial ids, the results file, and a real sweep end to end on
+"""Sweeps: grid expansion, trial ids, the results file, and a real sweep end to end on
 Dask local clusters: resumed after a SIGKILL, with failing trials recorded, not fatal."""
 
 import collections

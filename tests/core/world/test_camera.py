@@ -1,4 +1,5 @@
-"""The analytic camera: geometry, occlusion, range limit, wrap-around, noise (SPEC section 4)."""
+"""The analytic camera: geometry, occlusion, range limit, wrap-around, noise
+(docs/design.md#geometry)."""
 
 import math
 
@@ -323,7 +324,7 @@ def test_noise_needs_a_generator():
                   CameraNoise(), np.random.default_rng(0), D_CAM)
 
 
-# SPEC section 4: chain length needed to see the prey --------------------------------------------
+# Chain length needed to see the prey (docs/design.md#geometry) ---------------------------
 
 def straight_chain(members: int, params: WorldParams) -> np.ndarray:
     """Members along +x, each centre d_chain from the previous body's surface (nest first)."""

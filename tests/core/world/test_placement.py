@@ -1,4 +1,4 @@
-"""Start configurations and the seed streams they come from (SPEC section 6)."""
+"""Start configurations and the seed streams they come from (docs/design.md#determinism)."""
 
 from dataclasses import replace
 import math

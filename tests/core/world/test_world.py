@@ -1,4 +1,5 @@
-"""The pybullet world: kinematics, contacts, sensing, determinism, isolation (SPEC 4 and 6)."""
+"""The pybullet world: kinematics, contacts, sensing, determinism, isolation
+(docs/design.md#world)."""
 
 from dataclasses import replace
 import math
@@ -271,7 +272,8 @@ def test_proximity_in_the_world():
 @pytest.mark.parametrize('prey_distance, members',
                          list(zip(PREY_DISTANCES, PREY_CHAIN_LENGTHS)))
 def test_spec_chain_in_the_world_sees_the_prey_with_exactly_n_members(prey_distance, members):
-    """SPEC section 4: members d_chain from the previous body's surface, towards the prey."""
+    """Members d_chain from the previous body's surface, towards the prey
+    (docs/design.md#geometry)."""
     for n, sees in ((members, True), (members - 1, False)):
         with World(NOISELESS, robot_count=n, seed=3, prey_distance=prey_distance) as w:
             ux, uy = np.array(w.prey) / prey_distance
