@@ -5,6 +5,7 @@ a domain id of its own, held by an advisory file lock for as long as it runs, so
 allocate concurrently never share one. The processes a trial starts inherit the locked file and
 hold the lock with it, so the id stays taken until the last of them has exited. No ROS import:
 the id is only put into the environment of the processes a trial starts.
+The discovery rules: docs/design.md#discovery.
 """
 
 from dataclasses import dataclass

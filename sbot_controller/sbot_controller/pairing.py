@@ -12,6 +12,7 @@ first, and the controller steps once per scan with the proximity of the same ste
   starts over.
 
 Messages are anything with a `step`; the clock is passed in (monotonic seconds).
+Both sides of the protocol: docs/design.md#lock-step.
 """
 
 from collections.abc import Callable

@@ -13,6 +13,7 @@ nothing is waited for and a step is too short for any answer to be in time, so a
 counts as alive; the robot is waited for again from the next step.
 
 The clock is passed in (monotonic seconds): the sim gives time.monotonic, tests a fake one.
+Both sides of the protocol: docs/design.md#lock-step.
 """
 
 from collections.abc import Callable

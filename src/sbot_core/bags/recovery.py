@@ -1,6 +1,6 @@
 """Rebuilding a bag whose recorder was killed (SIGKILL leaves the .mcap without summary and
 footer, and no metadata.yaml): every whole chunk of the truncated file goes into a new, complete
-bag; the damaged original is kept beside it."""
+bag; the damaged original is kept beside it (docs/design.md#bags)."""
 
 import contextlib
 from dataclasses import dataclass, field
