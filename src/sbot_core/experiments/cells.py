@@ -4,7 +4,7 @@ A cell is one (experiment, strategy, robot count, prey distance, P_expl->chain, 
 its statistics pool the cell's seeds. An experiment is goal search when the prey distance is
 > 0, chain formation otherwise. Standard deviations are sample standard deviations (n - 1); a
 cell with one trial has none. The completion time of a goal-search trial that never found the
-prey is t_exp (docs/design.md, scoring), so its mean and deviation include those trials at
+prey is t_exp (docs/design.md#scoring), so its mean and deviation include those trials at
 t_exp. Success rates come with their 95 % Wilson score interval, which stays inside 0-100 %
 and is honest at 0 and 20 of 20, where the normal approximation collapses to a point.
 """
