@@ -21,6 +21,10 @@
   <exec_depend>sbot_core</exec_depend>
   <exec_depend>sbot_sim</exec_depend>
   <exec_depend>sbot_controller</exec_depend>
+  <!-- launch/*.launch.py -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>ros2launch</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

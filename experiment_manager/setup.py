@@ -13,6 +13,11 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/sweeps', glob('config/sweeps/*.yaml')),
+        # ros2 launch experiment_manager trial.launch.py (controller..., sim...)
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        # what to look at: rviz2 -d .../rviz/swarm.rviz; Foxglove's layout to import
+        ('share/' + package_name + '/rviz', glob('rviz/*.rviz')),
+        ('share/' + package_name + '/foxglove', glob('foxglove/*.json')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

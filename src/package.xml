@@ -7,6 +7,8 @@
   <maintainer email="swarm@example.org">Swarm chain-formation team</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Python.h for the C extensions (and pybullet's build where pip has no wheel) -->
+  <build_depend>python3-dev</build_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>

@@ -24,6 +24,7 @@ from rosgraph_msgs.msg import Clock
 from sbot_core.bags.recorder import BagRecorder
 from sbot_core.command_watch import CommandWatch, Endpoint
 from sbot_core.bags.swarm_state_cdr import clock_ns, swarm_state_step
+from sbot_sim.markers import MARKERS_TOPIC, POSES_TOPIC
 from std_msgs.msg import String, UInt64
 import swarm_interfaces.msg as sm
 from visualization_msgs.msg import MarkerArray
@@ -41,7 +42,7 @@ WATCH_PERIOD_S = 0.5
 #: [s] Period of the /recorder/unmatched report.
 UNMATCHED_PERIOD_S = 0.25
 #: Recorded topics whose publisher may come only later (a fault): not counted as unmatched.
-OPTIONAL_TOPICS = frozenset({'/sim/faults', '/sim/intruders', '/sim/markers', '/sim/poses'})
+OPTIONAL_TOPICS = frozenset({'/sim/faults', '/sim/intruders', MARKERS_TOPIC, POSES_TOPIC})
 
 
 def trial_topics(robot_count: int, record_sensors: bool) -> dict:
@@ -51,8 +52,8 @@ def trial_topics(robot_count: int, record_sensors: bool) -> dict:
         '/sim/swarm_state': (sm.SwarmState, 'swarm_interfaces/msg/SwarmState'),
         '/sim/faults': (String, 'std_msgs/msg/String'),
         '/sim/intruders': (String, 'std_msgs/msg/String'),
-        '/sim/markers': (MarkerArray, 'visualization_msgs/msg/MarkerArray'),
-        '/sim/poses': (PoseArray, 'geometry_msgs/msg/PoseArray'),
+        MARKERS_TOPIC: (MarkerArray, 'visualization_msgs/msg/MarkerArray'),
+        POSES_TOPIC: (PoseArray, 'geometry_msgs/msg/PoseArray'),
     }
     for i in range(robot_count):
         ns = f'/sbot_{i}'

@@ -17,6 +17,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 RGB = {C.NONE: (0.3, 0.3, 0.3), C.BLUE: (0.1, 0.3, 1.0), C.GREEN: (0.1, 0.8, 0.2),
        C.RED: (0.9, 0.1, 0.1), C.WHITE: (0.95, 0.95, 0.95), C.NEST: (1.0, 0.8, 0.1),
        C.PREY: (0.7, 0.2, 0.8)}
+#: The viewers' topics and frame, named once: the sim publishes them, the recorder records them,
+#: and the RViz2 config and the Foxglove layout show them (tests/ros_free/test_viewer_configs.py).
+MARKERS_TOPIC = '/sim/markers'
+POSES_TOPIC = '/sim/poses'
+WORLD_FRAME = 'world'
 
 
 def rgba(colour: int, alpha: float = 1.0) -> ColorRGBA:
@@ -27,7 +32,7 @@ def rgba(colour: int, alpha: float = 1.0) -> ColorRGBA:
 def _cylinder(mid: int, ns: str, x: float, y: float, radius: float, height: float,
               colour: int, stamp) -> Marker:
     m = Marker(ns=ns, id=mid, type=Marker.CYLINDER, action=Marker.ADD)
-    m.header.frame_id = 'world'
+    m.header.frame_id = WORLD_FRAME
     m.header.stamp = stamp
     m.pose.position.x, m.pose.position.y, m.pose.position.z = x, y, height / 2.0
     m.pose.orientation.w = 1.0
@@ -42,7 +47,7 @@ def world_markers(stamp, poses, colours, nest, prey, r_sbot: float, height: floa
                   r_nest: float, r_prey: float) -> MarkerArray:
     out = MarkerArray()
     clear = Marker(action=Marker.DELETEALL)
-    clear.header.frame_id = 'world'
+    clear.header.frame_id = WORLD_FRAME
     clear.header.stamp = stamp
     out.markers.append(clear)
     out.markers.append(_cylinder(0, 'nest', nest[0], nest[1], r_nest, 0.08, C.NEST, stamp))
@@ -52,7 +57,7 @@ def world_markers(stamp, poses, colours, nest, prey, r_sbot: float, height: floa
         out.markers.append(_cylinder(i, 'sbots', pose[0], pose[1], r_sbot, height, int(colour),
                                      stamp))
         heading = Marker(ns='headings', id=i, type=Marker.ARROW, action=Marker.ADD)
-        heading.header.frame_id = 'world'
+        heading.header.frame_id = WORLD_FRAME
         heading.header.stamp = stamp
         heading.pose.position.x, heading.pose.position.y = pose[0], pose[1]
         heading.pose.position.z = height + 0.005
@@ -67,7 +72,7 @@ def world_markers(stamp, poses, colours, nest, prey, r_sbot: float, height: floa
 def world_poses(stamp, poses) -> PoseArray:
     """Every robot's pose in `world` (z at half the body height is left to the viewer)."""
     out = PoseArray()
-    out.header.frame_id = 'world'
+    out.header.frame_id = WORLD_FRAME
     out.header.stamp = stamp
     for x, y, yaw in poses:
         pose = Pose()

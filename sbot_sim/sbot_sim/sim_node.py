@@ -31,7 +31,7 @@ from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 from sbot_core.world.world import World
 from sbot_sim.conversions import camera_msg, proximity_msg, swarm_state_msg, time_msg
 from sbot_sim.lockstep import Lockstep
-from sbot_sim.markers import world_markers, world_poses
+from sbot_sim.markers import MARKERS_TOPIC, POSES_TOPIC, world_markers, world_poses
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from swarm_interfaces.msg import CameraScan, LedColour, Proximity, SwarmState, WheelSpeeds
@@ -133,8 +133,8 @@ class SimNode(Node):
 
         self._clock_pub = self.create_publisher(Clock, '/clock', 10)
         self._state_pub = self.create_publisher(SwarmState, '/sim/swarm_state', STATE_QOS)
-        self._marker_pub = self.create_publisher(MarkerArray, '/sim/markers', 10)
-        self._poses_pub = self.create_publisher(PoseArray, '/sim/poses', 10)
+        self._marker_pub = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
+        self._poses_pub = self.create_publisher(PoseArray, POSES_TOPIC, 10)
         self._fault_pub = self.create_publisher(String, '/sim/faults', RELIABLE)
         # Publishers of the robots' commands other than their controllers (command_watch.py).
         self._intruder_pub = self.create_publisher(String, '/sim/intruders', RELIABLE)

@@ -26,7 +26,7 @@ ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'pybullet': 'python3
 ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'std_srvs',
                 'geometry_msgs', 'rosgraph_msgs', 'visualization_msgs', 'ament_index_python',
                 'rosidl_runtime_py', 'swarm_interfaces', 'sbot_core', 'sbot_sim',
-                'sbot_controller'}
+                'sbot_controller', 'launch', 'launch_ros'}
 #: (package, module) imported but deliberately not a dependency, and why.
 NOT_DEPENDENCIES = {
     ('sbot_core', 'rcl_interfaces'): 'fields.ros_descriptor, called only by the ROS nodes',
@@ -57,7 +57,10 @@ def test_every_import_is_declared_in_package_xml(package):
     folder, code = PACKAGES[package]
     deps = declared(REPO / folder / 'package.xml')
     missing = []
-    for module in sorted(imports(REPO / code) - set(sys.stdlib_module_names) - {package}):
+    used = imports(REPO / code)
+    if (REPO / folder / 'launch').is_dir():     # its launch files run with its dependencies
+        used |= imports(REPO / folder / 'launch')
+    for module in sorted(used - set(sys.stdlib_module_names) - {package}):
         if (package, module) in NOT_DEPENDENCIES:
             continue
         key = module if module in ROS_PACKAGES else ROSDEP.get(module)
@@ -72,7 +75,8 @@ def test_pip_keys_that_rosdistro_lacks_are_in_the_workspace_rosdep_file():
     ours = yaml.safe_load((REPO / 'rosdep' / 'sbot.yaml').read_text())
     pip_keys = set()
     for folder, _ in PACKAGES.values():
-        pip_keys |= {key for key in declared(REPO / folder / 'package.xml') if key.endswith('-pip')}
+        pip_keys |= {key for key in declared(REPO / folder / 'package.xml')
+                     if key.endswith('-pip')}
     assert pip_keys, 'no package declares a pip dependency'
     assert not pip_keys - set(ours), f'rosdep/sbot.yaml lacks {sorted(pip_keys - set(ours))}'
 

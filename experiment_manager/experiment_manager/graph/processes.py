@@ -105,13 +105,23 @@ def controller_parameters(spec: TrialSpec) -> dict:
 class TrialGraph:
     """The processes of a trial, as `ros2 run` would start them, in their start order.
 
+    Managed (`experiment trial`), the sim waits paused until the manager, which follows the
+    trial on its own node, calls /sim/start. Unmanaged (the launch files: nothing calls
+    /sim/start), it starts by itself once the recorder, if there is one, hears step 0 and
+    every controller is connected. Nothing else differs.
+
     A benchmark or a test substitutes its own sim or controllers (bench/bench_ros_graph.py runs
     the bare baseline graph through the same manager, start-up protocol and recorder).
     """
 
+    def __init__(self, managed: bool = True, recorded: bool = True) -> None:
+        self.managed = managed
+        self.recorded = recorded
+
     def processes(self, spec: TrialSpec, files: TrialFiles) -> list[ProcessSpec]:
         """Recorder first, then the controllers, the sim last: step 0 waits for all of them."""
-        table = [self.recorder(spec, files), *self.controllers(spec, files), self.sim(spec)]
+        table = [*([self.recorder(spec, files)] if self.recorded else []),
+                 *self.controllers(spec, files), self.sim(spec)]
         names = [p.name for p in table]
         if len(set(names)) != len(names):
             raise ValueError(f'process names must be unique: {names}')
@@ -126,25 +136,36 @@ class TrialGraph:
 
     def sim(self, spec: TrialSpec) -> ProcessSpec:
         """The sim with the trial's world (TrialSpec.sim_parameters: one list of names, the
-        fields' own) and the manager's start-up settings."""
+        fields' own) and the start-up settings: who must hear step 0 before it is sent."""
+        listeners = int(self.recorded) + int(self.managed)     # the recorder, the manager
         return ProcessSpec('sim', SIM, 'sbot_sim', 'sim', parameters={
-            **spec.sim_parameters(), 'max_steps': spec.steps, 'start_paused': True,
-            'state_subscribers': 2})   # the recorder and the manager
+            **spec.sim_parameters(), 'max_steps': spec.steps, 'start_paused': self.managed,
+            'state_subscribers': listeners})
 
     def controllers(self, spec: TrialSpec, files: TrialFiles) -> list[ProcessSpec]:
         """One process per robot, or one for all."""
-        params = ParamsFile(files.controller_params, controller_parameters(spec))
-        seeds = [controller_seed(spec.seed, i) for i in range(spec.robots)]
         if spec.single_process:
+            seeds = [controller_seed(spec.seed, i) for i in range(spec.robots)]
             return [ProcessSpec(
                 'controllers', CONTROLLER, 'sbot_controller', 'controllers',
                 arguments=('--robots', spec.robots, '--seeds', ','.join(map(str, seeds)),
-                           '--params-file', params),
+                           '--params-file', self.controller_params(spec, files)),
                 robots=tuple(range(spec.robots)))]
-        return [ProcessSpec(f'controller_{i}', CONTROLLER, 'sbot_controller', 'controller',
-                            namespace=f'/sbot_{i}', params_files=(params,),
-                            parameters={'seed': seed}, robots=(i,))
-                for i, seed in enumerate(seeds)]
+        return [self.controller(spec, files, i) for i in range(spec.robots)]
+
+    def controller(self, spec: TrialSpec, files: TrialFiles, robot: int,
+                   namespace: str | None = None) -> ProcessSpec:
+        """Robot `robot`'s controller, in /sbot_<robot> unless another namespace is given (a
+        real s-bot's driver may use its own)."""
+        return ProcessSpec(f'controller_{robot}', CONTROLLER, 'sbot_controller', 'controller',
+                           namespace=namespace or f'/sbot_{robot}',
+                           params_files=(self.controller_params(spec, files),),
+                           parameters={'seed': controller_seed(spec.seed, robot)},
+                           robots=(robot,))
+
+    @staticmethod
+    def controller_params(spec: TrialSpec, files: TrialFiles) -> ParamsFile:
+        return ParamsFile(files.controller_params, controller_parameters(spec))
 
 
 def by_role(table: list[ProcessSpec], role: str) -> list[ProcessSpec]:
