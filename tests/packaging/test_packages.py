@@ -92,8 +92,10 @@ def _copy_of_the_repository(dest: Path) -> Path:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(2400)      # a build of the interfaces from scratch, then the lint tests
 def test_colcon_lists_and_builds_the_workspace_from_its_root(tmp_path):
-    """What a ROS user types first: colcon list and colcon build in the repository root."""
+    """What a ROS user types first: colcon list, colcon build and colcon test in the
+    repository root."""
     root = _copy_of_the_repository(tmp_path / 'ws')
     venv = Path(sys.prefix)
     env = {'PATH': f'{venv}/bin:/usr/bin:/bin', 'HOME': str(tmp_path),
@@ -116,3 +118,17 @@ def test_colcon_lists_and_builds_the_workspace_from_its_root(tmp_path):
     for share in ('sbot_core', 'sbot_sim', 'sbot_controller', 'experiment_manager'):
         assert (root / 'install' / share / 'share' / 'ament_index' / 'resource_index' /
                 'packages' / share).exists(), share
+    share = root / 'install' / 'experiment_manager' / 'share' / 'experiment_manager'
+    for installed in ('launch/trial.launch.py', 'launch/controller.launch.py',
+                      'launch/sim.launch.py', 'rviz/swarm.rviz', 'foxglove/swarm_layout.json'):
+        assert (share / installed).is_file(), installed
+    # Each Python package's lint tests, as ament packages have them.
+    tested = subprocess.run(['colcon', 'test', '--packages-skip', 'swarm_interfaces'],
+                            cwd=root, env=env, capture_output=True, text=True, timeout=900)
+    assert tested.returncode == 0, tested.stdout[-3000:] + tested.stderr[-3000:]
+    results = subprocess.run(['colcon', 'test-result', '--verbose'], cwd=root, env=env,
+                             capture_output=True, text=True, timeout=120)
+    assert results.returncode == 0, results.stdout[-3000:]
+    summary = results.stdout.strip().splitlines()[-1]
+    assert summary == f'Summary: {2 * len(PACKAGES)} tests, 0 errors, 0 failures, 0 skipped', \
+        results.stdout[-3000:]

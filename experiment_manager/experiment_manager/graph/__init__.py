@@ -8,7 +8,9 @@
 - monitor: the manager's own node, following the trial;
 - startup: the start-up checks and the hung-controller restart policy;
 - signals: Ctrl-C and SIGTERM, of which only the first interrupts;
-- run: the run itself (prepare, start, wait until connected, follow, shut down).
+- run: the run itself (prepare, start, wait until connected, follow, shut down);
+- launch_table: the same table for the launch files (experiment_manager/launch/), their
+  arguments and each process as a launch_ros Node.
 
 Nothing here imports rclpy at import time: the table can be read and tested without ROS.
 """

@@ -22,7 +22,7 @@ from sbot_core.experiments.trial_spec import SpecError, TrialSpec
 from sbot_core.fields import field_type, settings
 
 from experiment_manager.graph.files import TrialFiles
-from experiment_manager.graph.processes import ProcessSpec, TrialGraph
+from experiment_manager.graph.processes import ParamsFile, ProcessSpec, TrialGraph
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ def controller_processes(values: Mapping[str, str]) -> list[ProcessSpec]:
         raise SpecError(f'robot must be at least 0, not {robot}')
     folder = Path(values.get('params_dir') or tempfile.mkdtemp(prefix='sbot_controller_'))
     folder.mkdir(parents=True, exist_ok=True)
-    files = TrialFiles(folder / 'no_bag', folder)
+    files = TrialFiles(folder / 'bag', folder)      # only its parameter file is written
     return _written([TrialGraph(managed=False, recorded=False).controller(
         spec, files, robot, values.get('namespace') or None)])
 
@@ -155,7 +155,7 @@ def node_arguments(process: ProcessSpec) -> dict:
     if parameters:
         node['parameters'] = parameters
     if process.arguments:
-        node['arguments'] = [os.fspath(a.path) if hasattr(a, 'path') else str(a)
+        node['arguments'] = [os.fspath(a.path) if isinstance(a, ParamsFile) else str(a)
                              for a in process.arguments]
     if process.env:
         node['additional_env'] = {k: str(v) for k, v in process.env.items()}
