@@ -15,6 +15,8 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    # colcon test runs the package's tests with pytest (test/, as ament packages)
+    extras_require={'test': ['pytest']},
     maintainer='Swarm chain-formation team',
     maintainer_email='swarm@example.org',
     description='The s-bot chain-formation controller node.',

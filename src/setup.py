@@ -40,4 +40,6 @@ setup(
                  extension('sbot_core.controller._perception'),
                  extension('sbot_core.controller._control')],
     zip_safe=False,
+    # colcon test runs the package's tests with pytest (test/, as ament packages)
+    extras_require={'test': ['pytest']},
 )
