@@ -14,6 +14,8 @@ from pathlib import Path
 import sys
 import types
 
+import yaml
+
 
 class LaunchContext:
     def __init__(self, configurations: Mapping[str, str]) -> None:
@@ -157,3 +159,19 @@ def run(path: Path, arguments: Mapping[str, str] | None = None) -> list[Node]:
                 raise TypeError(f'the stand-in does not know {type(entity).__name__}')
     visit(description.entities)
     return nodes
+
+
+def command(node, params_dir) -> list[str]:
+    """What launch_ros.actions.Node execs: the executable, its arguments, then --ros-args with
+    the namespace and one --params-file per entry (a dict written as a `/**` file)."""
+    from experiment_manager.graph.processes import executable
+    cmd = [str(executable(node.package, node.executable)), *node.arguments, '--ros-args']
+    if node.namespace:
+        cmd += ['-r', f'__ns:={node.namespace}']
+    for i, entry in enumerate(node.parameters):
+        if isinstance(entry, dict):
+            path = params_dir / f'launch_params_{id(node)}_{i}.yaml'
+            path.write_text(yaml.safe_dump({'/**': {'ros__parameters': entry}}))
+            entry = path
+        cmd += ['--params-file', str(entry)]
+    return cmd

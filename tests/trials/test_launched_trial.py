@@ -1,17 +1,19 @@
-"""A trial as trial.launch.py starts it, with no manager: its Node actions (from the stand-in
-of launch's API) run as real processes with the command lines launch_ros gives them. The sim
+"""The launch files' nodes, with no manager: their Node actions (from the stand-in of launch's
+API) run as real processes with the command lines launch_ros gives them. A launched trial's sim
 starts by itself once the recorder and the controllers are there, and the bag holds the very
-trial the headless run computes, step for step."""
+trial the headless run computes, step for step; the sim alone with launched controllers keeps
+the driver contract."""
+
+import json
+import subprocess
 
 import numpy as np
 import pytest
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-import yaml
 
-from experiment_manager.graph.processes import executable
 from helpers import launch_standin
-from helpers.ros_process import REPO, start, stop, wait_for
+from helpers.ros_process import executable, REPO, start, stop, wait_for
 from sbot_core.bags.series import read_swarm_states
 from sbot_core.experiments.bag_scoring import score_bag
 from sbot_core.experiments.headless import run_headless
@@ -20,26 +22,12 @@ from std_msgs.msg import UInt64
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-TRIAL = REPO / 'experiment_manager' / 'launch' / 'trial.launch.py'
+LAUNCH = REPO / 'experiment_manager' / 'launch'
+TRIAL = LAUNCH / 'trial.launch.py'
 SPEC = TrialSpec(strategy='moving', robots=3, prey_distance=1.8, duration=8.0, seed=5,
                  p_expl_to_chain=0.05)
 ARGUMENTS = {'strategy': 'moving', 'robots': '3', 'prey_distance': '1.8', 'duration': '8',
              'seed': '5', 'p_expl_to_chain': '0.05'}
-
-
-def launch_ros_command(node, params_dir) -> list[str]:
-    """What launch_ros.actions.Node execs: the executable, its arguments, then --ros-args with
-    the namespace and one --params-file per entry (a dict written as a `/**` file)."""
-    cmd = [str(executable(node.package, node.executable)), *node.arguments, '--ros-args']
-    if node.namespace:
-        cmd += ['-r', f'__ns:={node.namespace}']
-    for i, entry in enumerate(node.parameters):
-        if isinstance(entry, dict):
-            path = params_dir / f'launch_params_{id(node)}_{i}.yaml'
-            path.write_text(yaml.safe_dump({'/**': {'ros__parameters': entry}}))
-            entry = path
-        cmd += ['--params-file', str(entry)]
-    return cmd
 
 
 def test_a_launched_trial_records_the_headless_trial(tmp_path, monkeypatch, ros_domain):
@@ -57,7 +45,7 @@ def test_a_launched_trial_records_the_headless_trial(tmp_path, monkeypatch, ros_
     procs = []
     try:
         for i, launched in enumerate(nodes):
-            procs.append(start(launch_ros_command(launched, tmp_path),
+            procs.append(start(launch_standin.command(launched, tmp_path),
                                log_path=tmp_path / f'{i}_{launched.executable}.log'))
         done = wait_for(lambda: recorded and recorded[-1] >= SPEC.steps, timeout=180,
                         spin=lambda t: rclpy.spin_once(node, timeout_sec=t))
@@ -76,3 +64,26 @@ def test_a_launched_trial_records_the_headless_trial(tmp_path, monkeypatch, ros_
     np.testing.assert_array_equal(series.positions, poses[:, :, :2])
     np.testing.assert_array_equal(series.colours, colours)
     assert score_bag(bag) == headless.score
+
+
+def test_launched_controllers_beside_the_launched_sim_keep_the_driver_contract(
+        tmp_path, monkeypatch, ros_domain):
+    """controller.launch.py beside a driver: here the sim of sim.launch.py, checked by
+    experiment check-driver as a real s-bot's driver would be."""
+    launch_standin.install(monkeypatch)
+    (sim,) = launch_standin.run(LAUNCH / 'sim.launch.py', {'robots': '2', 'lockstep': 'false',
+                                                           'duration': '120'})
+    controllers = [node for robot in (0, 1) for node in launch_standin.run(
+        LAUNCH / 'controller.launch.py', {'robot': str(robot), 'params_dir': str(tmp_path)})]
+    assert [c.namespace for c in controllers] == ['/sbot_0', '/sbot_1']
+    procs = [start(launch_standin.command(node, tmp_path), log_path=tmp_path / f'{i}.log')
+             for i, node in enumerate([sim, *controllers])]
+    try:
+        out = subprocess.run([executable('experiment_manager', 'experiment'), 'check-driver',
+                              '--namespace', '/sbot_1', '--duration', '3', '--json'],
+                             capture_output=True, text=True, timeout=90)
+    finally:
+        for proc in reversed(procs):
+            stop(proc)
+    result = json.loads(out.stdout)
+    assert out.returncode == 0 and result['ok'], result
