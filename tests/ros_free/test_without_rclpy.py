@@ -8,6 +8,7 @@ import pytest
 
 MODULES = ['experiment_manager.graph', 'experiment_manager.graph.processes',
            'experiment_manager.graph.startup', 'experiment_manager.graph.run',
+           'experiment_manager.graph.launch_table',
            'sbot_sim.lockstep', 'sbot_controller.pairing']
 
 
