@@ -114,6 +114,10 @@ class TrialGraph:
     the bare baseline graph through the same manager, start-up protocol and recorder).
     """
 
+    #: Class defaults too, for subclasses with an __init__ of their own.
+    managed: bool = True
+    recorded: bool = True
+
     def __init__(self, managed: bool = True, recorded: bool = True) -> None:
         self.managed = managed
         self.recorded = recorded
