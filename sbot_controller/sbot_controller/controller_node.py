@@ -48,7 +48,8 @@ class ControllerNode(Node):
         self._answered = None           # (step, wheels, led, status) of the last answer
         self._last_scan_time = self.get_clock().now()
         self._stale_reported = False
-        self.create_timer(max(self._sensor_timeout / 4.0, 0.01), self._check_stale)
+        self._stale_timer = None
+        self._start_stale_timer()
         self.get_logger().info(
             f'ready: strategy={self._controller.params.strategy} '
             f'p_expl_to_chain={self._controller.params.p_expl_to_chain} '
@@ -69,7 +70,16 @@ class ControllerNode(Node):
             self._controller.params = new_params
         if timeout is not None:
             self._sensor_timeout = float(timeout)
+            self._start_stale_timer()
         return SetParametersResult(successful=True)
+
+    def _start_stale_timer(self) -> None:
+        """Check for stale input four times per sensor_timeout: a timeout shortened at run time
+        must be noticed within its new length, not the old one's."""
+        if self._stale_timer is not None:
+            self.destroy_timer(self._stale_timer)
+        self._stale_timer = self.create_timer(max(self._sensor_timeout / 4.0, 0.01),
+                                              self._check_stale)
 
     # -- inputs -----------------------------------------------------------------------------
 

@@ -257,6 +257,9 @@ def test_malformed_input_stops_wheels_and_node_keeps_answering(ros_ctx, tmp_path
             'short scan': Reading(4, ranges=good_r[:180], colours=good_c[:180]),
             'proximity length': Reading(5, ranges=good_r, colours=good_c,
                                         prox_angles=PROX_ANGLES[:15]),
+            # no sensors at all: collision avoidance would be blind without a word
+            'no proximity sensors': Reading(6, ranges=good_r, colours=good_c, activations=[],
+                                            prox_angles=[]),
         }
         for what, reading in bad.items():
             wheels, led, status = probe.ask(reading)
@@ -269,9 +272,9 @@ def test_malformed_input_stops_wheels_and_node_keeps_answering(ros_ctx, tmp_path
         # The next valid scan is answered normally, as by a core controller that never saw the
         # bad ones (a rejected message draws no random number).
         core = Controller(ControllerParams(), seed=3)
-        good = Reading(6, nest_at(30.0, 0.2))
+        good = Reading(7, nest_at(30.0, 0.2))
         answer = probe.ask(good)
-        assert_same_as_core(answer, core.step(*good.readings()), 6)
+        assert_same_as_core(answer, core.step(*good.readings()), 7)
         assert answer[0].left != 0.0 or answer[0].right != 0.0
     finally:
         stop_cleanly(proc, log, probe)
@@ -307,6 +310,35 @@ def test_stale_input_stops_the_wheels(ros_ctx, tmp_path):
     finally:
         stop_cleanly(proc, log, probe)
     assert 'stale input' in log.read_text()
+
+
+def test_sensor_timeout_shortened_at_run_time_is_the_stale_input_timer(ros_ctx, tmp_path):
+    # Started with 60 s, the node checked for stale input every 15 s: a timeout set to 0.5 s
+    # at run time was noticed up to 15 s late. It must stop the wheels about 0.5 s after the
+    # last scan now.
+    proc, log = start_controller(tmp_path, 'seed:=1', 'sensor_timeout:=60.0')
+    probe = Probe(ros_ctx)
+    client = AsyncParameterClient(probe.node, f'{NS}/controller')
+    try:
+        probe.wait_connected()
+        assert client.wait_for_services(timeout_sec=20.0)
+        future = client.set_parameters([Parameter('sensor_timeout', value=0.5)])
+        assert wait_for(future.done, 10.0, probe.spin)
+        assert future.result().results[0].successful
+        wheels, _, _ = probe.ask(Reading(4, nest_at(-90.0, 0.15)))
+        assert wheels.left != 0.0
+        t_answer = time.monotonic()
+
+        def stop_after_answer():
+            return next((t for t, m in probe.wheels
+                         if t > t_answer and m.left == 0.0 and m.right == 0.0), None)
+        assert wait_for(lambda: stop_after_answer() is not None, 5.0, probe.spin), \
+            'no stop within 5 s of the last scan with sensor_timeout 0.5 s'
+        assert 0.4 <= stop_after_answer() - t_answer <= 2.0
+        check_running(proc, log)
+    finally:
+        stop_cleanly(proc, log, probe)
+    assert 'sensor_timeout 0.5 s' in log.read_text()
 
 
 def test_repeated_scan_is_answered_again_without_stepping(ros_ctx, tmp_path):
@@ -363,6 +395,10 @@ def test_parameters_refused_or_applied_at_run_time(ros_ctx, tmp_path):
         assert get('strategy').string_value == 'moving'
         (r,) = set_params(Parameter('seed', value=9))
         assert not r.successful                      # read-only: one generator per trial
+        # Each value within its range, but not with the others: the camera must see a chain.
+        (r,) = set_params(Parameter('d_camera', value=1e-9))
+        assert not r.successful and 'd_camera' in r.reason, r.reason
+        assert get('d_camera').double_value == 0.5
 
         # p = 1: the nest at 0.42 m >= d_chain makes it a BLUE member at once; moving, it moves.
         core = Controller(ControllerParams(strategy='moving', p_expl_to_chain=1.0), seed=2)
