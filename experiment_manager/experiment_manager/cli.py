@@ -13,6 +13,10 @@ import argparse
 import signal
 import sys
 
+#: `experiment trial`'s exit status when some node other than a robot's controller published
+#: its commands (kept in experiment_manager.trial_cmd too; no import of it here, for speed).
+EXIT_INTRUDERS = 3
+
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM, turned into an exception so every `finally` runs: child processes are stopped
@@ -59,6 +63,12 @@ def _add_trial(sub) -> None:
     p.add_argument('--progress', action='store_true', help='show a progress bar')
     p.add_argument('--picture', action='store_true',
                    help='write a PNG of the final state next to the bag')
+    p.add_argument('--allow-intruders', action='store_true',
+                   help='exit 0 even when a node other than a robot\'s controller published '
+                   'its commands (they are still listed under intruders); otherwise such a '
+                   f'trial exits {EXIT_INTRUDERS}')
+    p.epilog = (f'exit status: 0 done, 1 the trial failed, 2 bad input, {EXIT_INTRUDERS} '
+                'intruders on the robots\' command topics (see --allow-intruders)')
     p.set_defaults(func=lambda a: __import__('experiment_manager.trial_cmd',
                                              fromlist=['main']).main(a))
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import shutil
 import sys
 
+from experiment_manager.cli import EXIT_INTRUDERS
 from sbot_core.experiments.trial_spec import SpecError, TrialSpec
 from sbot_core.world.placement import PlacementError
 
@@ -34,6 +35,10 @@ def check_bag_path(bag: Path) -> None:
         parent = parent.parent
     if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
         raise SpecError(f'--bag {bag}: cannot write there ({parent} is not a writable folder)')
+
+
+#: What the result says of each intruder (the sim's report has these and the endpoint's gid).
+INTRUDER_KEYS = ('node', 'namespace', 'topic', 'reason', 'step', 'gid')
 
 
 def default_bag(spec: TrialSpec) -> Path:
@@ -78,7 +83,15 @@ def print_score(score, spec: TrialSpec, as_json: bool, extra: dict) -> None:
         return
     width = max(len(k) for k in row)
     for key, value in row.items():
+        if key == 'intruders':
+            value = ', '.join(intruder_text(i) for i in value) or 'none'
         print(f'{key:<{width}}  {value}')
+
+
+def intruder_text(intruder: dict) -> str:
+    """`/ns/node on /topic` of one intruder report."""
+    who = f'{intruder.get("namespace", "").rstrip("/")}/{intruder.get("node", "")}'
+    return f'{who} on {intruder.get("topic", "")}'
 
 
 def main(args: argparse.Namespace) -> int:
@@ -142,7 +155,8 @@ def _ros(spec: TrialSpec, args, progress) -> int:
         return 1
     progress.close()
     extra = {'mode': 'ros', 'bag': str(bag), 'wall_time': round(result.wall_time, 3),
-             'steps_seen': result.steps, 'command_faults': result.faults}
+             'steps_seen': result.steps, 'command_faults': result.faults,
+             'intruders': [{k: i.get(k) for k in INTRUDER_KEYS} for i in result.intruders]}
     if args.picture:
         from experiment_manager.picture import write_picture
         from sbot_core.bags.series import read_swarm_states
@@ -153,6 +167,17 @@ def _ros(spec: TrialSpec, args, progress) -> int:
                       prey, result.score, _title(spec, str(bag.name)))
         extra['picture'] = str(out)
     print_score(result.score, spec, args.json, extra)
+    if result.intruders:
+        # The score is printed (the trial ran), but it is not one to trust as it is: some node
+        # other than a robot's controller commanded it.
+        for intruder in result.intruders:
+            print(f'experiment trial: intruder: {intruder_text(intruder)} '
+                  f'({intruder.get("reason")})', file=sys.stderr)
+        if not getattr(args, 'allow_intruders', False):
+            print(f'experiment trial: {len(result.intruders)} intruder(s) on the robots\' '
+                  f'command topics; exit {EXIT_INTRUDERS} (--allow-intruders to go on)',
+                  file=sys.stderr)
+            return EXIT_INTRUDERS
     return 0
 
 

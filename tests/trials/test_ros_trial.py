@@ -51,6 +51,7 @@ def _assert_bag_equals_headless(bag, spec: TrialSpec) -> None:
 def test_ros_graph_trial_equals_headless_step_for_step(tmp_path):
     row = _run_trial(SPEC, tmp_path / 'bag')
     assert row['mode'] == 'ros' and row['command_faults'] == 0
+    assert row['intruders'] == []          # its own controllers only
     assert row['steps_seen'] == SPEC.steps + 1
     _assert_bag_equals_headless(tmp_path / 'bag', SPEC)
     # Something happened: chains formed, robots moved, so equality is not between two stills.

@@ -1,7 +1,9 @@
 """The manager's own node in the trial's domain: it follows /sim/swarm_state (the live score,
-progress, the trial's end) and the recorder's reports, and starts the paused sim."""
+progress, the trial's end), the sim's intruder reports and the recorder's reports, and starts
+the paused sim."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+import json
 import os
 
 import numpy as np
@@ -18,6 +20,9 @@ class TrialProgress:
     unmatched: int | None = None    # recorded topics still without a matched publisher
     faults: int = 0                 # robot-steps whose command timed out
     done: bool = False              # the last step, or success under stop_on_success
+    #: publishers of robots' commands that are not their controllers, as the sim reports them
+    #: on /sim/intruders (sbot_core.command_watch): topic, node, namespace, gid, reason, step
+    intruders: list[dict] = field(default_factory=list)
 
 
 class TrialMonitor:
@@ -55,6 +60,8 @@ class TrialMonitor:
             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
         node.create_subscription(String, '/sim/faults',
                                  lambda m: node.get_logger().warning(m.data), 10)
+        node.create_subscription(String, '/sim/intruders', self._on_intruder,
+                                 QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         self._start_client = node.create_client(Trigger, '/sim/start')
         node.create_subscription(UInt64, '/recorder/swarm_state_step',
                                  lambda m: setattr(self.state, 'recorded', m.data), reliable)
@@ -73,6 +80,19 @@ class TrialMonitor:
             self.progress(msg.step, self.spec.steps, score)
         if msg.step >= self.spec.steps or (self.spec.stop_on_success and score.prey_reached):
             self.state.done = True
+
+    def _on_intruder(self, msg) -> None:
+        """Keep the sim's report; one that is not the JSON object it should be is kept as
+        text, never dropped."""
+        try:
+            report = json.loads(msg.data)
+            if not isinstance(report, dict):
+                raise ValueError('not an object')
+        except ValueError:
+            report = {'topic': '', 'node': '', 'namespace': '', 'reason': msg.data}
+        self.state.intruders.append(report)
+        self.node.get_logger().error(
+            f'intruder on {report.get("topic")}: {report.get("reason")}')
 
     @property
     def is_open(self) -> bool:

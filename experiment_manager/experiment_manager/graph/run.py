@@ -7,7 +7,7 @@ leaves none behind, on the trial's end, on Ctrl-C and SIGTERM (a second one incl
 a process dies; killed outright, its processes die with it.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 import sys
 import time
@@ -40,6 +40,8 @@ class RosTrialResult:
     steps: int                  # steps seen on /sim/swarm_state
     faults: int                 # robot-steps whose command timed out
     log_dir: Path
+    #: publishers of robots' commands other than their controllers (TrialProgress.intruders)
+    intruders: list[dict] = field(default_factory=list)
 
 
 def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | None = None,
@@ -63,7 +65,7 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             run.shut_down()
     state = run.monitor.state
     return RosTrialResult(spec, run.monitor.score(), files.bag, time.perf_counter() - started,
-                          state.step + 1, state.faults, files.log_dir)
+                          state.step + 1, state.faults, files.log_dir, list(state.intruders))
 
 
 class TrialRun:
