@@ -10,7 +10,8 @@ import pytest
 from sbot_core.bags.series import read_swarm_states
 
 from helpers.trial_process import (
-    command_line, domain_leased, domain_of, experiment, kill_all, living, wait_for_stepping, wait_gone)
+    command_line, domain_leased, domain_of, experiment, kill_all, living, wait_for_stepping,
+    wait_gone)
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -91,6 +92,36 @@ def test_a_second_signal_does_not_abort_the_clean_up(tmp_path, sig):
         assert not left, f'left behind: {[command_line(p) for p in left]}'
         _assert_finished_bag(bag)
         assert not domain_leased(domain)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate(timeout=30)
+        kill_all(children)
+
+
+@pytest.mark.parametrize('victim', ['sim', 'recorder'])
+def test_a_killed_sim_or_recorder_fails_the_trial_and_leaves_a_readable_bag(tmp_path, victim):
+    bag = tmp_path / 'bag'
+    proc = experiment(*TRIAL, '--bag', str(bag))
+    children = []
+    try:
+        wait_for_stepping(tmp_path / 'bag_logs', proc, settle_s=1.0)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        domain = domain_of(children)
+        mark = 'sbot_sim' if victim == 'sim' else f'bag:={bag}'
+        (target,) = [p for p in children if mark in command_line(p)]
+        target.kill()
+        _, err = proc.communicate(timeout=90)
+        # A failed trial (exit 1) with one line that names the process, not a traceback.
+        assert proc.returncode == 1, err
+        assert f'the {victim} process exited with -9' in err, err
+        assert 'Traceback' not in err, err
+        left = wait_gone(children, timeout=10.0)
+        assert not left, f'left behind: {[command_line(p) for p in left]}'
+        assert not domain_leased(domain)
+        # The sim killed: the recorder closed the bag. The recorder killed: the manager
+        # rebuilt the bag from what it had flushed. Either way it reads without gaps.
+        _assert_finished_bag(bag)
     finally:
         if proc.poll() is None:
             proc.kill()
