@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := run
 ENV := source scripts/env.sh &&
 
-.PHONY: setup run test bench clean reproduce sweep-chain-formation sweep-goal-search
+.PHONY: setup run test bench soak clean reproduce sweep-chain-formation sweep-goal-search
 
 setup:
 	@bash scripts/setup.sh
@@ -19,6 +19,12 @@ test: setup
 
 bench: setup
 	@$(ENV) python bench/run_all.py
+
+# 50 short ROS-graph trials back to back in one sweep, checked for leaked processes, threads,
+# fds, /dev/shm entries, domain leases and memory (docs/reliability.md); ~10-15 min.
+# SOAK_ARGS='--trials 10' for a shorter one.
+soak: setup
+	@$(ENV) python bench/soak.py $(SOAK_ARGS)
 
 # The reproduction behind docs/results.md (hours; rerun to resume where it stopped).
 reproduce: setup
