@@ -1,6 +1,7 @@
 """Who may command a robot: its controller, and nothing else (command_watch.py)."""
 
-from sbot_core.command_watch import command_topics, CommandWatch, Endpoint
+from sbot_core.command_watch import (
+    command_topics, CommandWatch, Endpoint, UNKNOWN_NAME, UNKNOWN_NAMESPACE)
 
 
 def test_only_the_robots_controller_may_publish_its_commands():
@@ -28,3 +29,26 @@ def test_only_the_robots_controller_may_publish_its_commands():
 
 def test_command_topics_name_each_robots_namespace():
     assert command_topics(1) == [('/sbot_0/wheel_speeds', '/sbot_0'), ('/sbot_0/led', '/sbot_0')]
+
+
+def test_a_publisher_of_a_node_not_yet_known_is_judged_once_it_is():
+    # The graph lists an endpoint before its node for a moment (seen in trials of a loaded
+    # host: the robot's own controller, reported as an intruder).
+    watch = CommandWatch(1, unknown_grace=3)
+    topic = '/sbot_0/wheel_speeds'
+    early = Endpoint(UNKNOWN_NAME, UNKNOWN_NAMESPACE, 'aa')
+    assert watch.update(topic, [early], 0) == []
+    assert watch.update(topic, [early], 1) == []
+    assert watch.update(topic, [Endpoint('controller', '/sbot_0', 'aa')], 2) == []
+    assert watch.intruders == []
+    # One that never names its node (a bare DDS participant) is reported after the grace,
+    # once, and the count starts again for one that comes and goes.
+    bare = Endpoint(UNKNOWN_NAME, UNKNOWN_NAMESPACE, 'bb')
+    own = Endpoint('controller', '/sbot_0', 'aa')
+    assert watch.update(topic, [own, bare], 3) == []
+    assert watch.update(topic, [own], 4) == []
+    assert watch.update(topic, [own, bare], 5) == []
+    assert watch.update(topic, [own, bare], 6) == []
+    (found,) = watch.update(topic, [own, bare], 7)
+    assert found.endpoint == bare and 'stays unknown' in found.reason
+    assert watch.update(topic, [own, bare], 8) == []
