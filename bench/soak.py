@@ -96,10 +96,10 @@ def _base(name: str) -> str | None:
     return None
 
 
-def shm_mapped() -> set[str]:
-    """/dev/shm names some living process has mapped."""
+def shm_mapped(procs=None) -> set[str]:
+    """/dev/shm names some living process (of `procs`, default any) has mapped."""
     names = set()
-    for proc in psutil.process_iter():
+    for proc in psutil.process_iter() if procs is None else procs:
         try:
             with open(f'/proc/{proc.pid}/maps') as maps:
                 for line in maps:
@@ -156,17 +156,25 @@ def label(proc: psutil.Process) -> str:
 
 
 def long_lived(root: psutil.Process) -> dict[str, psutil.Process]:
-    """The sweep's own process and the Python processes under it that are not a trial's (the
-    trials' nodes run from the workspace's install/): Dask's worker, a fork server."""
+    """The sweep's own process and Dask's under it (its worker, multiprocessing's resource
+    tracker or fork server), by role; not the trials' processes nor short-lived helpers."""
     found = {'sweep': root}
     try:
         for child in root.children(recursive=True):
-            line = ' '.join(child.cmdline())
-            if 'python' in line and '/install/' not in line:
-                found[label(child)] = child
+            role = label(child)
+            if not role.startswith(('python', 'gone')):
+                found[role] = child
     except (psutil.NoSuchProcess, psutil.AccessDenied, psutil.ZombieProcess):
         pass
     return found
+
+
+def trial_running(root: psutil.Process) -> bool:
+    """Whether some trial's sim runs under the sweep (its nodes run from install/)."""
+    try:
+        return any('sbot_sim' in ' '.join(c.cmdline()) for c in root.children(recursive=True))
+    except (psutil.NoSuchProcess, psutil.AccessDenied, psutil.ZombieProcess):
+        return False
 
 
 def measure(procs: dict[str, psutil.Process]) -> dict[str, tuple[float, int, int]]:
@@ -207,12 +215,16 @@ def main() -> int:
     sweep = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
     root = psutil.Process(sweep.pid)
     warm = last = None            # (trials done, figures of the long-lived processes)
+    series = {}                   # trials done -> the figures then
+    soak_shm: set[str] = set()
     peak_trial_procs = 0
     while sweep.poll() is None:
         time.sleep(1.0)
         done = len(rows_done(results))
         procs = long_lived(root)
-        if len(procs) > 1:
+        # Measured mid-trial only: the worker hosts the trial's manager node (a DDS
+        # participant, its threads and sockets) while a trial runs, and not between trials.
+        if len(procs) > 1 and trial_running(root):
             figures = measure(procs)
             if warm is None and done >= min(WARM_TRIALS, args.trials - 1):
                 warm = (done, figures)
@@ -220,7 +232,13 @@ def main() -> int:
                     and set(warm[1]) <= set(figures):
                 # during the last trial at the latest: after it the cluster shuts down
                 last = (done, figures)
-        peak_trial_procs = max(peak_trial_procs, len(marked(mark)))
+            if warm is not None and done < args.trials and set(warm[1]) <= set(figures):
+                series[done] = figures
+        ours = marked(mark)
+        peak_trial_procs = max(peak_trial_procs, len(ours))
+        # The /dev/shm entries of the soak's own processes (Fast DDS segments and ports,
+        # multiprocessing's semaphores), to tell them from those of other jobs on the host.
+        soak_shm |= shm_mapped(ours)
     sweep_ended = time.monotonic()
     elapsed = sweep_ended - started
     log.close()
@@ -237,6 +255,8 @@ def main() -> int:
     remove_zombie_segments()
     after_cleanup = shm_entries() - shm_before
     unused_after_cleanup = after_cleanup - shm_in_use(after_cleanup)
+    soak_bases = {_base(n) for n in soak_shm} - {None}
+    leaked_shm = {n for n in unused_after_cleanup if n in soak_shm or _base(n) in soak_bases}
     domains_after = leased_domains()
     rows = rows_done(results)
     ok = sum(r['status'] == 'ok' for r in rows)
@@ -246,7 +266,8 @@ def main() -> int:
     print(f'processes left: {left_procs} (threads {left_threads}, fds {left_fds})')
     print(f'/dev/shm: {len(shm_before)} entries before, {len(shm_after)} after; {len(new_shm)} '
           f'new, {len(unused_new)} of them used by no living process; after the clean-up a '
-          f'trial start runs: {len(unused_after_cleanup)}')
+          f'trial start runs: {len(unused_after_cleanup)}, of which the soak\'s own: '
+          f'{len(leaked_shm)} (it used {len(soak_shm)} names; the others are other jobs\')')
     print(f'domains leased: {len(domains_before)} before, {len(domains_after)} after (by '
           f'processes of the soak: {len(held_by(left))})')
     leaks = []
@@ -264,14 +285,18 @@ def main() -> int:
                 leaks.append(f'{role} threads grew by {threads2 - threads}')
             if fds2 - fds > FD_SLACK:
                 leaks.append(f'{role} fds grew by {fds2 - fds}')
+        marks = sorted({k for k in series if k % 10 == 0} | {warm[0], max(series)})
+        for role in warm[1]:
+            points = [f'{series[k][role][0]:.1f}' for k in marks if role in series[k]]
+            print(f'  {role:<16} RSS [MiB] after trials {marks}: {" ".join(points)}')
     else:
         print('long-lived processes: not measured (too few trials)')
     if left:
         leaks.append(f'{left_procs} processes left: '
                      + '; '.join(_line(p) for p in left[:5]))
-    if unused_after_cleanup:
-        leaks.append(f'{len(unused_after_cleanup)} new /dev/shm entries nobody uses, left by '
-                     f'the clean-up: {sorted(unused_after_cleanup)[:5]}')
+    if leaked_shm:
+        leaks.append(f'{len(leaked_shm)} /dev/shm entries of the soak nobody uses, left by '
+                     f'the clean-up: {sorted(leaked_shm)[:5]}')
     if ok != args.trials or sweep.returncode != 0:
         leaks.append(f'{args.trials - ok} trials did not finish ok (sweep exit '
                      f'{sweep.returncode})\n{output[-2000:]}')
