@@ -72,7 +72,8 @@ def test_pip_keys_that_rosdistro_lacks_are_in_the_workspace_rosdep_file():
     ours = yaml.safe_load((REPO / 'rosdep' / 'sbot.yaml').read_text())
     pip_keys = set()
     for folder, _ in PACKAGES.values():
-        pip_keys |= {key for key in declared(REPO / folder / 'package.xml') if key.endswith('-pip')}
+        pip_keys |= {key for key in declared(REPO / folder / 'package.xml')
+                     if key.endswith('-pip')}
     assert pip_keys, 'no package declares a pip dependency'
     assert not pip_keys - set(ours), f'rosdep/sbot.yaml lacks {sorted(pip_keys - set(ours))}'
 
