@@ -123,9 +123,11 @@ def test_launch_arguments_are_the_trial_options_under_their_field_names():
     options = {f.name for f, meta in settings(TrialSpec) if meta.option}
     assert set(declared) == options | {'config', 'bag'}
     trial = set(vars(build_parser().parse_args(['trial']))) - {'verb', 'func'}
-    # Every spec option of `experiment trial` is a launch argument; the rest are its own.
+    # Every spec option of `experiment trial` is a launch argument; the rest are its own (a
+    # launched trial has no manager to judge intruders: the bag holds the sim's reports).
     assert options <= trial
-    assert trial - set(declared) == {'headless', 'json', 'progress', 'picture', 'overwrite'}
+    assert trial - set(declared) == {'headless', 'json', 'progress', 'picture', 'overwrite',
+                                     'allow_intruders'}
     for name in options:
         assert f'--{next(m.option for f, m in settings(TrialSpec) if f.name == name)}' in \
             declared[name].description
