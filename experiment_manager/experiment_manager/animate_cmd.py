@@ -125,6 +125,7 @@ def animate(series, states, frames: list, out: Path, fps: int = 15, trail: float
     """Draw `frames` (indices into the series) and write them to `out` (.gif or .mp4)."""
     import matplotlib
     matplotlib.use('Agg')
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     import matplotlib.pyplot as plt
     from sbot_core.experiments.scoring import score_step, ScoringParams
     from tqdm import tqdm
@@ -174,8 +175,10 @@ def animate(series, states, frames: list, out: Path, fps: int = 15, trail: float
         images = []
         for i in frames:
             draw(i)
-            fig.canvas.draw()
-            rgb = np.asarray(fig.canvas.buffer_rgba())[:, :, :3]
+            canvas = fig.canvas
+            assert isinstance(canvas, FigureCanvasAgg)      # matplotlib.use('Agg') above
+            canvas.draw()
+            rgb = np.asarray(canvas.buffer_rgba())[:, :, :3]
             # one palette per frame (GIF allows it); median cut keeps the exact colours of the
             # bodies (the LED colours), 1 byte per pixel
             images.append(Image.fromarray(rgb).quantize(

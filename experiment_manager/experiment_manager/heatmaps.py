@@ -284,6 +284,7 @@ def draw_measure(cells: list[Cell], measure: Measure, title: str, out: Path) -> 
             ax.set_yticks(np.arange(len(ys) + 1) - 0.5, minor=True)
             ax.grid(which='minor', color='white', lw=0.8)
             ax.tick_params(which='minor', length=0)
+        assert image is not None        # one axis per strategy, at least one strategy
         bar = fig.colorbar(image, ax=list(axes[r]), shrink=0.9, pad=0.02)
         bar.set_label(measure.unit_label if stat == 'mean'
                       else f'std of {measure.unit_label}', fontsize=9)

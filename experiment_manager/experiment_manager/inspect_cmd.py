@@ -89,9 +89,9 @@ def draw(result: Inspection, path: Path, title: str = '') -> None:
                                  facecolors='black')
     if t.conditions is not None:
         for condition, (marker, colour) in MARKERS.items():
-            k, i = np.nonzero(t.conditions == condition)
+            k, robots = np.nonzero(t.conditions == condition)
             if len(k):
-                bars.scatter(times[k], i, marker=marker, color=colour, s=28, zorder=3)
+                bars.scatter(times[k], robots, marker=marker, color=colour, s=28, zorder=3)
     bars.set_yticks(range(n), t.names)
     bars.set_ylim(-0.7, n - 0.3)
     bars.invert_yaxis()

@@ -96,7 +96,7 @@ class RecorderNode(Node):
         self._string = self._bag.typestore.types['std_msgs/msg/String']
         self.create_timer(WATCH_PERIOD_S, self._watch_commands)
         self.messages = 0
-        self._sim_ns = None
+        self._sim_ns: int | None = None
         # The last SwarmState step written, so a trial manager knows when the bag holds the
         # trial's end before it stops the recorder.
         self._progress_pub = self.create_publisher(UInt64, '/recorder/swarm_state_step', RELIABLE)

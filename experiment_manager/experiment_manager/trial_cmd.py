@@ -115,6 +115,7 @@ def _headless(spec: TrialSpec, args, progress) -> int:
         extra['bag'] = str(bag)
     if args.picture:
         from experiment_manager.picture import write_picture
+        assert result.record is not None      # recorded for the picture
         steps, poses, colours = result.record.arrays()
         out = bag.with_name(bag.name + '.png') if bag else Path(f'headless_seed{spec.seed}.png')
         write_picture(out, poses[:, :, :2], poses[:, :, 2], colours, result.nest,

@@ -45,7 +45,8 @@ class ControllerNode(Node):
                                  qos_profile_sensor_data)
 
         self._pairing = ScanProximityPairing()
-        self._answered = None           # (step, wheels, led, status) of the last answer
+        #: (step, wheels, led, status) of the last answer
+        self._answered: tuple[int, WheelSpeeds, LedColour, ControllerStatus] | None = None
         self._last_scan_time = self.get_clock().now()
         self._stale_reported = False
         self.create_timer(max(self._sensor_timeout / 4.0, 0.01), self._check_stale)
@@ -81,7 +82,7 @@ class ControllerNode(Node):
         self._last_scan_time = self.get_clock().now()
         self._stale_reported = False
         decision = self._pairing.on_scan(msg)
-        if decision.repeat:
+        if decision.repeat and self._answered is not None:
             self._publish(*self._answered[1:])
         for pair in decision.steps:
             self._step(pair)

@@ -5,6 +5,7 @@ the float32 values bit-identical to what the core computed (and what a headless 
 """
 
 import array
+from typing import Sequence
 
 from builtin_interfaces.msg import Time
 import numpy as np
@@ -49,7 +50,7 @@ def proximity_msg(reading: ProximityReading, frame_id: str) -> Proximity:
 
 
 def swarm_state_msg(step: int, stamp_ns: int, names: list, poses: np.ndarray,
-                    colours: np.ndarray, faults: np.ndarray, nest, prey) -> SwarmState:
+                    colours: np.ndarray, faults: Sequence[bool], nest, prey) -> SwarmState:
     msg = SwarmState(step=step)
     msg.header.stamp = time_msg(stamp_ns)
     msg.header.frame_id = 'world'

@@ -138,12 +138,12 @@ class SimNode(Node):
         self._fault_pub = self.create_publisher(String, '/sim/faults', RELIABLE)
         # Publishers of the robots' commands other than their controllers (command_watch.py).
         self._intruder_pub = self.create_publisher(String, '/sim/intruders', RELIABLE)
-        self._watch = None
+        self._watch = CommandWatch(0)     # one per world: _build_world
         self.create_timer(WATCH_PERIOD_S, self._watch_commands)
         self.create_service(ResetWorld, '/sim/reset_world', self._on_reset)
         self._started = not bool(g('start_paused').value)
         self.create_service(Trigger, '/sim/start', self._on_start)
-        self._world = None
+        self._world: World | None = None
         self._links: list[RobotLinks] = []
         self._protocol = Lockstep(self._command_timeout, self._retry_interval)
         self._reset_request = None
@@ -152,6 +152,12 @@ class SimNode(Node):
         self.get_logger().info('ready')
 
     # -- world and per-robot topics ---------------------------------------------------------
+
+    @property
+    def world(self) -> World:
+        """The world; built in __init__, so there is one in every callback."""
+        assert self._world is not None
+        return self._world
 
     def _build_world(self, seed: int, robot_count: int, prey_distance: float) -> None:
         if self._world is None:
@@ -213,7 +219,7 @@ class SimNode(Node):
                 f'sbot_{i}: refused LED colour {msg.colour} (a robot shows one of '
                 f'{", ".join(C.NAMES[c] for c in C.ROBOT_COLOURS)})', throttle_duration_sec=2.0)
         else:
-            self._world.set_led(i, int(msg.colour))
+            self.world.set_led(i, int(msg.colour))
         self._protocol.on_led(i, int(msg.step))
 
     def _on_set_parameters(self, params) -> SetParametersResult:
@@ -271,13 +277,13 @@ class SimNode(Node):
     # -- publishing -------------------------------------------------------------------------
 
     def _stamp_ns(self) -> int:
-        return int(round(self._world.step_index * self._params.t_control * 1e9))
+        return int(round(self.world.step_index * self._params.t_control * 1e9))
 
     def _publish_clock(self) -> None:
         self._clock_pub.publish(Clock(clock=time_msg(self._stamp_ns())))
 
     def _publish_state(self) -> None:
-        w = self._world
+        w = self.world
         poses = w.poses()
         self._state_pub.publish(swarm_state_msg(
             w.step_index, self._stamp_ns(), [links.name for links in self._links[:self._count]],
@@ -336,7 +342,7 @@ class SimNode(Node):
         self.get_logger().info('stepping')
         next_tick = time.monotonic()
         while rclpy.ok():
-            if self._max_steps and self._world.step_index >= self._max_steps:
+            if self._max_steps and self.world.step_index >= self._max_steps:
                 self._publish_state()
                 self.get_logger().info(f'max_steps {self._max_steps} reached; idle')
                 while rclpy.ok():
@@ -344,7 +350,7 @@ class SimNode(Node):
                 return
             self._reset_request = None
             self._publish_state()
-            readings = self._world.sense()
+            readings = self.world.sense()
             self._publish_sensors(readings)
             if self._lockstep:
                 if not self._gather_commands(executor, readings):
@@ -362,14 +368,14 @@ class SimNode(Node):
                     if stale:
                         self._wheels[i] = WheelCommand.stop()
             for i in range(self._count):
-                self._world.set_wheel_speeds(i, self._wheels[i])
-            self._world.step()
+                self.world.set_wheel_speeds(i, self._wheels[i])
+            self.world.step()
             self._publish_clock()
 
     def _gather_commands(self, executor, readings) -> bool:
         """Spin until every robot answered this step as the lock-step rules have it
         (sbot_sim.lockstep), re-sending to silent ones; False on a reset during the wait."""
-        gathering = self._protocol.gather(self._world.step_index)
+        gathering = self._protocol.gather(self.world.step_index)
         while rclpy.ok():
             wait = gathering.poll()
             if wait.done:

@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+from typing import TextIO
 
 from experiment_manager.graph.files import TrialFiles
 from experiment_manager.graph.processes import ProcessSpec
@@ -28,7 +29,7 @@ class Launcher:
         self.files = files
         self.lease_fd = lease_fd
         self.procs: dict[str, subprocess.Popen] = {}
-        self._logs = []
+        self._logs: list[TextIO] = []
 
     def start(self, process: ProcessSpec, reason: str | None = None) -> subprocess.Popen:
         """Start `process`; with a reason it is a restart, logged after the earlier output."""

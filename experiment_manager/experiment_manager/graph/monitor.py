@@ -3,6 +3,7 @@ progress, the trial's end) and the recorder's reports, and starts the paused sim
 
 from dataclasses import dataclass
 import os
+from typing import Any
 
 import numpy as np
 from sbot_core.experiments.scoring import ScoreAccumulator, TrialScore
@@ -27,9 +28,10 @@ class TrialMonitor:
         self.spec = spec
         self.progress = progress
         self.state = TrialProgress()
-        self.node = None
-        self._context = None
-        self._executor = None
+        # rclpy's objects, made in open() (rclpy is not type-checked: mypy.ini)
+        self.node: Any = None
+        self._context: Any = None
+        self._executor: Any = None
         self._accumulator = ScoreAccumulator(seed=spec.seed, strategy=spec.strategy)
 
     def open(self, domain_id: int) -> None:

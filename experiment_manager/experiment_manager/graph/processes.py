@@ -77,7 +77,7 @@ class ProcessSpec:
         if self.namespace:
             ros += ['-r', f'__ns:={self.namespace}']
         for params in self.params_files:
-            ros += ['--params-file', params.path]
+            ros += ['--params-file', str(params.path)]
         for name, value in self.parameters.items():
             ros += ['-p', f'{name}:={ros_value(value)}']
         args = [a.path if isinstance(a, ParamsFile) else a for a in self.arguments]

@@ -90,10 +90,16 @@ class TrialRun:
         for process in self.table:
             self.launcher.start(process)
 
+    @property
+    def started(self) -> Launcher:
+        """The launcher of the processes `start` started (every later phase needs them)."""
+        assert self.launcher is not None, 'start() first'
+        return self.launcher
+
     def wait_until_connected(self, timeout: float) -> None:
         """Step 0 only once everything that must hear it is connected; then start the sim."""
-        hung = HungControllers(self.controllers, self.spec.robots, self.launcher, self.monitor)
-        wait_until_connected(self.spec, self.files, self.monitor, self.launcher, hung, timeout)
+        hung = HungControllers(self.controllers, self.spec.robots, self.started, self.monitor)
+        wait_until_connected(self.spec, self.files, self.monitor, self.started, hung, timeout)
         self.monitor.start_sim()
 
     def follow(self, startup_timeout: float, stall_timeout: float) -> None:
@@ -106,7 +112,7 @@ class TrialRun:
         last_step = -1
         while not state.done:
             self.monitor.spin_once(0.05)
-            dead = self.launcher.dead()
+            dead = self.started.dead()
             for process in (self.sim, self.recorder):
                 if process.name in dead:
                     raise TrialFailed(f'the {process.role} process exited with '
@@ -144,7 +150,7 @@ class TrialRun:
         recorder has the samples: a lagging recorder would lose what a stopped writer had not
         delivered. Otherwise (stop on success, an interrupted trial) the sim stops first so
         that nothing new comes."""
-        launcher, sim = self.launcher, [self.sim.name]
+        launcher, sim = self.started, [self.sim.name]
         sim_idle = self.monitor.state.step >= self.spec.steps and self.sim.name not in \
             launcher.dead()
         if not sim_idle:
@@ -165,7 +171,7 @@ class TrialRun:
         """
         state = self.monitor.state
         last, last_change = state.recorded, time.monotonic()
-        while state.recorded < state.step and self.recorder.name not in self.launcher.dead():
+        while state.recorded < state.step and self.recorder.name not in self.started.dead():
             self.monitor.spin_once(0.05)
             if state.recorded != last:
                 last, last_change = state.recorded, time.monotonic()

@@ -3,6 +3,7 @@ specification (written when recording starts, so it survives a killed recorder).
 
 import os
 from pathlib import Path
+from typing import Final
 
 import yaml
 
@@ -12,7 +13,7 @@ from sbot_core.experiments.trial_spec import load_spec
 TRIAL_SPEC_FILE = 'trial.yaml'       # sidecar in the bag folder
 CUSTOM_DATA_KEY = 'trial_spec'       # metadata.yaml custom_data key, YAML text of the spec
 RECOVERY_KEY = 'recovered'           # custom_data key a recovered bag gets
-BAG_VERSION = 9                      # rosbag2 metadata version written by Jazzy
+BAG_VERSION: Final = 9                   # rosbag2 metadata version written by Jazzy
 TRUNCATED_SUFFIX = '.truncated'      # recover_bag keeps the damaged original under this suffix
 
 

@@ -18,6 +18,7 @@ from collections.abc import Callable, Mapping, Sequence
 import contextlib
 from pathlib import Path
 import time
+from typing import Literal
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -118,8 +119,7 @@ class BagRecorder:
                 topic, msgtype, typestore=self._typestore, serialization_format='cdr',
                 offered_qos_profiles=list(qos))
 
-    def write_raw(self, topic: str, timestamp_ns: int, cdr: bytes | bytearray | memoryview
-                  ) -> None:
+    def write_raw(self, topic: str, timestamp_ns: int, cdr: bytes | memoryview) -> None:
         """Record one serialized message (CDR with its 4-byte encapsulation header) received
         at timestamp_ns [ns] (the bag's log time; sim time in lock-stepped trials)."""
         writer = self._require_open()
@@ -159,7 +159,7 @@ class BagRecorder:
         storage = writer.storage
         chunk = getattr(storage, 'chunk', None)
         if self._pending and chunk is not None and getattr(chunk, 'msgs', None) \
-                and hasattr(storage, 'close_chunk'):
+                and storage is not None and hasattr(storage, 'close_chunk'):
             storage.close_chunk()
         bio = getattr(storage, 'bio', None)
         if bio is not None:
@@ -195,6 +195,7 @@ class BagRecorder:
             with contextlib.suppress(Exception):
                 writer.abort()
             raise BagError(self.path, f'cannot finish the bag: {exc}') from exc
+        assert self.path is not None        # set by open, with the writer
         set_ros_distro(self.path, self.ros_distro)
 
     def _require_open(self) -> Writer:
@@ -205,7 +206,7 @@ class BagRecorder:
     def __enter__(self) -> 'BagRecorder':
         return self
 
-    def __exit__(self, exc_type, exc, traceback) -> bool:
+    def __exit__(self, exc_type, exc, traceback) -> Literal[False]:
         # finish the bag even when the trial failed or was interrupted (SPEC section 8)
         self.close()
         return False

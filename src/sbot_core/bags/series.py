@@ -60,7 +60,7 @@ def _assemble(path: Path, groups, count: int, log_times: np.ndarray, spec: dict)
     has_prey = np.zeros(count, dtype=bool)
     for indices, dec in groups:
         if dec.names == names:
-            order = slice(None)
+            order: slice | np.ndarray = slice(None)
         elif sorted(dec.names) == sorted(names) and len(set(names)) == n_robots:
             where = {name: i for i, name in enumerate(dec.names)}
             order = np.array([where[name] for name in names])

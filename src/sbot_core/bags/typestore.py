@@ -13,6 +13,7 @@ uses, separated the way rosbag2 does (a line of 80 '=' and 'MSG: pkg/Type').
 from functools import lru_cache
 import os
 from pathlib import Path
+from typing import Any
 
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 from rosbags.typesys.store import Typestore
@@ -136,7 +137,9 @@ def _dependencies(typestore: Typestore, typename: str) -> list[str]:
     order: list[str] = []
 
     def visit(name: str) -> None:
-        for _, (nodetype, desc) in typestore.fielddefs[name][1]:
+        # rosbags' field descriptions, read by their node type's name (Any: a union of tuples)
+        fields: list[tuple[str, Any]] = typestore.fielddefs[name][1]
+        for _, (nodetype, desc) in fields:
             sub = desc if nodetype.name == 'NAME' else None
             if nodetype.name in ('ARRAY', 'SEQUENCE') and desc[0][0].name == 'NAME':
                 sub = desc[0][1]

@@ -9,7 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sbot_core.controller import _control
+import sbot_core.controller._control as _control
 from sbot_core.controller.params import ControllerParams, STRATEGIES
 from sbot_core.controller.perception import Perception
 from sbot_core.controller.readings import CAMERA_ANGLE_INCREMENT, CameraReading, \

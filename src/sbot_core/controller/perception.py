@@ -9,7 +9,7 @@ run boundaries and plain Python floats afterwards.
 
 from dataclasses import dataclass, field
 import math
-from typing import Iterable, NamedTuple
+from typing import Iterable, NamedTuple, TYPE_CHECKING
 
 import numpy as np
 
@@ -144,6 +144,10 @@ class Perception:
     objects: tuple[PerceivedObject, ...] = ()
     prox_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))       # [rad]
     prox_activations: np.ndarray = field(default_factory=lambda: np.zeros(0))  # [1]
+    if TYPE_CHECKING:      # set by __post_init__, not fields at run time (keys: None finds none)
+        _nearest: dict[int | None, PerceivedObject] = field(init=False)
+        _nearest_sighted: dict[int | None, PerceivedObject] = field(init=False)
+        _members: list[PerceivedObject] = field(init=False)
 
     @staticmethod
     def from_readings(camera: CameraReading, proximity: ProximityReading) -> 'Perception':
@@ -155,8 +159,8 @@ class Perception:
         # The controller asks several questions of every perception: the nearest object of
         # each colour seen (the first in scan order on equal distances, what closest() over
         # that colour's objects gives) and the members are found once, here.
-        nearest: dict[int, PerceivedObject] = {}
-        nearest_sighted: dict[int, PerceivedObject] = {}
+        nearest: dict[int | None, PerceivedObject] = {}
+        nearest_sighted: dict[int | None, PerceivedObject] = {}
         members: list[PerceivedObject] = []
         for o in self.objects:
             best = nearest.get(o.colour)
@@ -188,7 +192,7 @@ class Perception:
     def sees(self, colour: int) -> bool:
         return colour in self._nearest
 
-    def closest_sighted(self, colour: int) -> PerceivedObject | None:
+    def closest_sighted(self, colour: int | None) -> PerceivedObject | None:
         """The nearest object of a colour at least SIGHTING_WIDTH bearings wide.
 
         The camera misreads single bearings (its colour noise): a one-bearing object of a
@@ -197,11 +201,12 @@ class Perception:
         """
         return self._nearest_sighted.get(colour)
 
-    def closest(self, colour: int) -> PerceivedObject | None:
-        """The nearest object of a colour; the first in scan order on equal distances."""
+    def closest(self, colour: int | None) -> PerceivedObject | None:
+        """The nearest object of a colour; the first in scan order on equal distances. None
+        for colour None (a member's predecessor colour it has not got)."""
         return self._nearest.get(colour)
 
-    def colours_seen(self) -> set[int]:
+    def colours_seen(self) -> set[int | None]:
         return set(self._nearest)
 
 

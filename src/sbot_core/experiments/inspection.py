@@ -221,7 +221,7 @@ def _has_cycle(adjacency: np.ndarray) -> np.ndarray:
     closure = adjacency.astype(np.float32)
     for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))) + 1)):
         closure = np.minimum(closure + closure @ closure, 1.0)
-    return np.diagonal(closure, axis1=1, axis2=2).any(axis=1)
+    return np.asarray(np.diagonal(closure, axis1=1, axis2=2).any(axis=1))
 
 
 def events(timeline: Timeline) -> list[Event]:
@@ -337,7 +337,7 @@ def format_report(inspection: Inspection, with_events: bool = False,
         lines.append('time per state: ' + ', '.join(
             f'{k.replace("_", " ")} {100 * v:.0f} %' for k, v in s['state_share'].items()))
     if s['fragments']:
-        longest = inspection.fragments and max(inspection.fragments, key=lambda f: f.duration)
+        longest = max(inspection.fragments, key=lambda f: f.duration)
         lines.append(f'fragments {s["fragments"]} (orphan robot-seconds '
                      f'{s["orphan_robot_seconds"]:.1f}); longest {longest.duration:.1f} s from '
                      f't = {longest.first_step * t.t_control:.1f} s: '

@@ -210,7 +210,8 @@ def _score_block(positions: np.ndarray, robot_colours: np.ndarray, nest: np.ndar
     return adjacency, chains, max_distance, prey_reached, in_chain
 
 
-def _prepare(positions, robot_colours, nest, prey, has_prey):
+def _prepare(positions, robot_colours, nest, prey, has_prey
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Validate shapes and broadcast nest and prey to (T, 2)."""
     positions = np.asarray(positions, dtype=np.float64)
     robot_colours = np.asarray(robot_colours, dtype=np.uint8)

@@ -334,7 +334,7 @@ def _parse_bool(text: str):
 def parse_row(raw: dict) -> dict:
     """Typed values of one CSV row: spec fields by their TrialSpec types, scores as numbers;
     empty cells become None."""
-    row = {}
+    row: dict = {}
     for key, text in raw.items():
         if key is None:
             continue
@@ -403,8 +403,8 @@ class ResultsFile:
         self.columns = tuple(columns)
         self.rows: list[dict] = []
         self.repaired = False
-        self._file = None
-        self._writer = None
+        self._file: io.TextIOBase | None = None
+        self._writer: csv.DictWriter | None = None
 
     def open(self) -> 'ResultsFile':
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -452,7 +452,7 @@ class ResultsFile:
                 if r['status'] == STATUS_OK or (include_errors and r['status'] == STATUS_ERROR)}
 
     def append(self, row: dict) -> None:
-        if self._writer is None:
+        if self._writer is None or self._file is None:
             raise SweepError(f'{self.path}: the results file is not open')
         self._writer.writerow({c: _format(row.get(c)) for c in self.columns})
         self._file.flush()

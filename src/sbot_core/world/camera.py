@@ -219,7 +219,8 @@ def add_noise(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
     The draws are numpy's (the same calls, in the same order, as `add_noise_reference`); the
     kernel applies them with the same operations, so the result is bit-identical.
     """
-    if not _noise_applies(ranges, noise, rng):
+    draws = _noise_generator(ranges, noise, rng)
+    if draws is None:
         return
     if seen_colours.dtype != np.uint8 or not seen_colours.flags.c_contiguous \
             or seen_colours.size != ranges.size:
@@ -227,8 +228,8 @@ def add_noise(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
     seen = _camera.count_seen(ranges)
     if seen == 0:
         return
-    u = rng.random(seen) if noise.colour_flip_prob > 0.0 else _NO_DRAWS
-    z = rng.standard_normal(seen) if noise.range_sigma_rel > 0.0 else _NO_DRAWS
+    u = draws.random(seen) if noise.colour_flip_prob > 0.0 else _NO_DRAWS
+    z = draws.standard_normal(seen) if noise.range_sigma_rel > 0.0 else _NO_DRAWS
     _camera.apply_noise(ranges, seen_colours, u, z, float(noise.colour_flip_prob),
                         float(noise.range_sigma_rel), float(d_camera), col.BLUE, col.WHITE,
                         col.NONE)
@@ -237,22 +238,24 @@ def add_noise(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
 _NO_DRAWS = np.zeros(0)
 
 
-def _noise_applies(ranges: np.ndarray, noise: CameraNoise,
-                   rng: np.random.Generator | None) -> bool:
-    """False for zero noise (nothing to do); raises for what noise cannot be applied to."""
+def _noise_generator(ranges: np.ndarray, noise: CameraNoise,
+                     rng: np.random.Generator | None) -> np.random.Generator | None:
+    """The generator to draw the noise from, None for zero noise (nothing to do); raises for
+    what noise cannot be applied to."""
     if noise.range_sigma_rel <= 0.0 and noise.colour_flip_prob <= 0.0:
-        return False
+        return None
     if rng is None:
         raise ValueError('camera noise needs a random generator')
     if ranges.dtype != np.float64 or not ranges.flags.c_contiguous:
         raise ValueError('add_noise works in place on C-contiguous float64 ranges')
-    return True
+    return rng
 
 
 def add_noise_reference(ranges: np.ndarray, seen_colours: np.ndarray, noise: CameraNoise,
                         rng: np.random.Generator | None, d_camera: float) -> None:
     """`add_noise` in numpy: the definition the kernel follows (used by the tests)."""
-    if not _noise_applies(ranges, noise, rng):
+    draws = _noise_generator(ranges, noise, rng)
+    if draws is None:
         return
     ranges = ranges.ravel()
     seen_colours = seen_colours.ravel()
@@ -260,7 +263,7 @@ def add_noise_reference(ranges: np.ndarray, seen_colours: np.ndarray, noise: Cam
     if seen.size == 0:
         return
     if noise.colour_flip_prob > 0.0:
-        u = rng.random(seen.size)
+        u = draws.random(seen.size)
         misread = u < noise.colour_flip_prob
         flipped = seen[misread]
         if flipped.size:
@@ -274,7 +277,7 @@ def add_noise_reference(ranges: np.ndarray, seen_colours: np.ndarray, noise: Cam
             led_index = np.where(is_led, (true - col.BLUE + 1 + pick) % 4, pick)
             seen_colours[flipped] = (col.BLUE + led_index).astype(np.uint8)
     if noise.range_sigma_rel > 0.0:
-        noisy = ranges[seen] * (1.0 + noise.range_sigma_rel * rng.standard_normal(seen.size))
+        noisy = ranges[seen] * (1.0 + noise.range_sigma_rel * draws.standard_normal(seen.size))
         np.maximum(noisy, 0.0, out=noisy)
         lost = noisy > d_camera
         noisy[lost] = np.inf

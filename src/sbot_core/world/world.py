@@ -48,6 +48,14 @@ _ROBOT_COLOURS = frozenset(col.ROBOT_COLOURS)
 class World:
     """Robots, nest and optional prey; advanced one control step at a time."""
 
+    # Set by reset (the first time from __init__).
+    seed: int
+    robot_count: int
+    prey_distance: float
+    _angle_increment: float     # [rad]
+    #: The readings of the world's version they were taken at (sense), None when outdated.
+    _sensed: tuple[int, list[tuple[CameraReading, ProximityReading]]] | None
+
     def __init__(self, params: WorldParams = WorldParams(), robot_count: int = 10,
                  seed: int = 0, prey_distance: float = 0.0) -> None:
         if params.d_camera < params.r_sbot + params.proximity.range:
