@@ -8,8 +8,8 @@
  * operations in the same order (libm's cos, sin, atan2, sqrt and remainder, as Python's math
  * module calls them), built with -ffp-contract=off, and the tests compare the two bit for bit
  * over random scenes and whole trials. The Python stays the reference and handles whatever
- * this declines (returns None for): malformed input (to raise its error), a ring of one colour
- * all around, arrays of other element types.
+ * this declines (returns None for): malformed input (to raise its error) and arrays of other
+ * element types.
  */
 
 #define PY_SSIZE_T_CLEAN
@@ -138,6 +138,29 @@ normalise_angle(double angle)
     return wrapped <= -PI ? PI : wrapped;
 }
 
+/* One perceived object, its bearing already in (-pi, pi]: Perception.__post_init__'s indexes */
+static void
+store_object(perception *p, int colour, double distance, double bearing, Py_ssize_t length)
+{
+    const Py_ssize_t i = p->n_objects++;
+    p->objects[i] = (object){colour, distance, bearing};
+    const Py_ssize_t best = p->nearest[colour];
+    if (best < 0 || distance < p->objects[best].distance) {
+        p->nearest[colour] = i;
+    }
+    if (length >= SIGHTING_WIDTH) {
+        const Py_ssize_t sighted = p->nearest_sighted[colour];
+        if (sighted < 0 || distance < p->objects[sighted].distance) {
+            p->nearest_sighted[colour] = i;
+        }
+    }
+    if (is_member_colour(colour)) {
+        if (p->n_members++ == 0) {
+            p->first_member = i;
+        }
+    }
+}
+
 /* scan_runs' emit: perception._objects for one run */
 static int
 add_object(const scan_run *run, void *context)
@@ -152,24 +175,31 @@ add_object(const scan_run *run, void *context)
     if (bearing > PI || bearing <= -PI) {
         bearing = normalise_angle(bearing);
     }
-    const Py_ssize_t i = p->n_objects++;
-    p->objects[i] = (object){run->colour, run->distance, bearing};
-    const Py_ssize_t best = p->nearest[run->colour];
-    if (best < 0 || run->distance < p->objects[best].distance) {
-        p->nearest[run->colour] = i;
-    }
-    if (length >= SIGHTING_WIDTH) {
-        const Py_ssize_t sighted = p->nearest_sighted[run->colour];
-        if (sighted < 0 || run->distance < p->objects[sighted].distance) {
-            p->nearest_sighted[run->colour] = i;
-        }
-    }
-    if (is_member_colour(run->colour)) {
-        if (p->n_members++ == 0) {
-            p->first_member = i;
-        }
-    }
+    store_object(p, run->colour, run->distance, bearing, length);
     return 0;
+}
+
+/* perception.perceive_reference's ring of one colour all around: nothing for NONE, otherwise
+ * one object as wide as the ring at the bearing of its nearest point (np.argmin: the first of
+ * equal ranges; the ranges are valid, so no NaN) */
+static void
+add_whole_ring(perception *p, int colour, const void *ranges, size_t itemsize)
+{
+    if (colour == NONE) {
+        return;
+    }
+    Py_ssize_t k = 0;
+    double nearest = scan_range_at(ranges, itemsize, 0);
+    for (Py_ssize_t i = 1; i < p->n; i++) {
+        const double r = scan_range_at(ranges, itemsize, i);
+        if (r < nearest) {
+            nearest = r;
+            k = i;
+        }
+    }
+    const double signed_k = (double)k > p->half_n ? (double)(k - p->n) : (double)k;
+    store_object(p, colour, nearest, normalise_angle(p->angle_min + signed_k * p->increment),
+                 p->n);
 }
 
 /* --- behaviours.py ------------------------------------------------------------------------ */
@@ -767,7 +797,8 @@ control_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     }
     if (scan_runs(cols->buf, ranges->buf, (size_t)ranges->itemsize, n, NONE, add_object,
                   &p) == 1) {
-        goto decline;                        /* one colour all around: the Python's case */
+        add_whole_ring(&p, ((const uint8_t *)cols->buf)[0], ranges->buf,
+                       (size_t)ranges->itemsize);
     }
     int condition = COND_NONE;
     const cstate next = transition(&s, &p, u, &q, &condition);

@@ -108,8 +108,8 @@ class Controller:
 
     `step` runs the compiled control step (_control.c); `step_reference` is its definition in
     Python, which `step` falls back to for whatever the compiled step declines (malformed
-    input, whose error only the Python names; other array types; a one-colour ring). The tests
-    hold the two bit-identical.
+    input, whose error only the Python names; other array types). The tests hold the two
+    bit-identical, and count the fall-backs.
     """
 
     def __init__(self, params: ControllerParams | None = None, seed: int = 0) -> None:

@@ -103,7 +103,7 @@ def perceive_reference(camera: CameraReading) -> list[PerceivedObject]:
                 return []
             k = int(np.argmin(rng))
             k = k - n if k > 0.5 * n else k
-            bearing = camera.angle_min + k * camera.angle_increment
+            bearing = angle_min + k * increment
             return [PerceivedObject(run_colours[0], float(rng[k]), normalise_angle(bearing), n)]
         # The last run wraps around through index 0 up to the next start: the first segment
         # is its head.

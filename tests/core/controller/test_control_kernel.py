@@ -2,7 +2,9 @@
 
 `Controller.step` runs the compiled step and `Controller.step_reference` the Python one
 (validate, perceive, control_step). Over random scenes, states and parameters, and over whole
-trials, the two must give the same states, LED colours and wheel speeds bit for bit.
+trials, the two must give the same states, LED colours and wheel speeds bit for bit. The
+compiled step's declines (the steps `step` hands to the Python) are counted, so that a test
+cannot compare the Python with itself: valid readings are all taken by the compiled step.
 """
 
 from collections import Counter
@@ -15,6 +17,7 @@ import pytest
 from sbot_core import colours as C
 from sbot_core.experiments import headless
 from sbot_core.controller.behaviours import avoid_collisions
+from sbot_core.controller import _control, controller as controller_module
 from sbot_core.controller.controller import Controller, DRAW_BATCH
 from sbot_core.controller.step import control_step
 from sbot_core.controller.transitions import ControllerState
@@ -31,6 +34,27 @@ MEMBER_COLOURS = (C.NEST, C.BLUE, C.GREEN, C.RED)
 def bits(value: float) -> bytes:
     """A float's bytes: equal bits, so 0.0 and -0.0 differ."""
     return struct.pack('<d', value)
+
+
+class CountingKernel:
+    """_control with its steps counted: `declined` of them returned None (the Python took
+    them)."""
+
+    def __init__(self) -> None:
+        self.steps = self.declined = 0
+
+    def step(self, *args):
+        taken = _control.step(*args)
+        self.steps += 1
+        self.declined += taken is None
+        return taken
+
+
+@pytest.fixture
+def kernel(monkeypatch) -> CountingKernel:
+    counting = CountingKernel()
+    monkeypatch.setattr(controller_module, '_control', counting)
+    return counting
 
 
 def random_scene(rng: np.random.Generator, dtype=np.float32) -> tuple[CameraReading,
@@ -96,7 +120,7 @@ def assert_same(a, b) -> None:
 
 
 @pytest.mark.parametrize('dtype', [np.float32, np.float64])
-def test_random_scenes_give_the_reference_step_bit_for_bit(dtype):
+def test_random_scenes_give_the_reference_step_bit_for_bit(dtype, kernel):
     rng = np.random.default_rng(20261212)
     transitions = Counter()
     conditions = Counter()
@@ -117,9 +141,10 @@ def test_random_scenes_give_the_reference_step_bit_for_bit(dtype):
     assert reached == set(State)
     assert {old for old, new in transitions if old != new} == set(State)
     assert set(conditions) == set(Condition)        # and every condition is reported
+    assert kernel.steps == 3 * 3000 and kernel.declined == 0, 'the compiled step declined'
 
 
-def test_full_ring_and_inside_a_body_take_the_reference_path():
+def test_full_ring_and_inside_a_body_are_compiled_as_the_reference_does(kernel):
     ranges = np.zeros(360, dtype=np.float32)            # inside the nest: 0 all around
     cols = np.full(360, C.NEST, dtype=np.uint8)
     camera = CameraReading(ranges, cols)
@@ -128,6 +153,29 @@ def test_full_ring_and_inside_a_body_take_the_reference_path():
     for _ in range(DRAW_BATCH + 3):     # beyond one batch of draws
         expected = reference.step_reference(camera, proximity)
         assert_same(compiled.step(camera, proximity), expected)
+    assert kernel.declined == 0
+
+
+@pytest.mark.parametrize('dtype', [np.float32, np.float64])
+def test_rings_of_one_colour_or_of_nothing_are_compiled_as_the_reference_does(dtype, kernel):
+    """Nothing in sight (NONE all around) and one body all around, its nearest point anywhere
+    (ties, either half of the ring, any angle_min), from every state."""
+    rng = np.random.default_rng(15)
+    for trial in range(600):
+        colour = int(rng.choice([C.NONE, C.NONE, *range(1, 7)]))
+        ranges = rng.choice([0.0, 0.1, 0.2, 0.3, np.inf], 360).astype(dtype) \
+            if trial % 2 else rng.uniform(0.0, 0.5, 360).astype(dtype)
+        if colour == C.NONE:
+            ranges[:] = np.inf
+        camera = CameraReading(ranges, np.full(360, colour, dtype=np.uint8),
+                               angle_min=float(rng.choice([0.0, -3.1, 2.9])))
+        proximity = ProximityReading(PROX_ANGLES, (rng.uniform(0.0, 1.0, 16)
+                                                   * (rng.random(16) < 0.3)).astype(np.float32))
+        compiled, reference = controller_pair(random_params(rng), random_state(rng), trial)
+        for _ in range(2):
+            assert_same(compiled.step(camera, proximity),
+                        reference.step_reference(camera, proximity))
+    assert kernel.steps == 1200 and kernel.declined == 0
 
 
 @pytest.mark.parametrize('bad', [
@@ -142,7 +190,7 @@ def test_full_ring_and_inside_a_body_take_the_reference_path():
     dict(ranges=np.full((2, 180), 0.3, dtype=np.float32)),
     dict(ranges=[0.3] * 360),
 ])
-def test_malformed_input_gets_the_reference_fault_and_no_draw(bad):
+def test_malformed_input_gets_the_reference_fault_and_no_draw(bad, kernel):
     fields = dict(ranges=np.full(360, 0.3, dtype=np.float32),
                   colours=np.full(360, C.BLUE, dtype=np.uint8))
     fields['colours'][100:200] = C.NONE
@@ -156,6 +204,8 @@ def test_malformed_input_gets_the_reference_fault_and_no_draw(bad):
                          np.where(np.arange(360) < 90, C.NEST, C.NONE).astype(np.uint8))
     # Whether or not the bad step was refused, both controllers are at the same draw.
     assert_same(compiled.step(good, proximity), reference.step_reference(good, proximity))
+    # The bad step went to the Python (which names the fault), the good one was compiled.
+    assert (kernel.steps, kernel.declined) == (2, 1)
 
 
 @pytest.mark.parametrize('bad_activations', [
@@ -219,10 +269,13 @@ def test_avoid_collisions_sums_in_sensor_order_with_libm():
 
 
 @pytest.mark.parametrize('strategy', STRATEGIES)
-def test_whole_trials_are_the_same_with_the_reference_controller(strategy, monkeypatch):
+def test_whole_trials_are_the_same_with_the_reference_controller(strategy, monkeypatch,
+                                                                 kernel):
     spec = TrialSpec(robots=10, strategy=strategy, seed=6, prey_distance=1.8, duration=60.0,
                      p_expl_to_chain=0.05)
     compiled = headless.run_headless(spec, record=True)
+    # Every robot's every step was compiled: the comparison is C against Python.
+    assert kernel.steps == spec.robots * spec.steps and kernel.declined == 0
     monkeypatch.setattr(Controller, 'step', Controller.step_reference)
     reference = headless.run_headless(spec, record=True)
     for name in ('poses', 'colours', 'states'):
@@ -244,7 +297,7 @@ def test_angle_increments_near_the_tolerance_are_judged_as_the_reference_does(fa
 
 
 @pytest.mark.parametrize('sensors', [8, 80])
-def test_other_sensor_counts_give_the_reference_step(sensors):
+def test_other_sensor_counts_give_the_reference_step(sensors, kernel):
     """Directions other than the s-bot's 16, and more than the compiled step caches (64)."""
     rng = np.random.default_rng(sensors)
     angles = (np.arange(sensors) * (2 * math.pi / sensors)).astype(np.float32)
@@ -255,3 +308,4 @@ def test_other_sensor_counts_give_the_reference_step(sensors):
         compiled, reference = controller_pair(random_params(rng), random_state(rng), trial)
         assert_same(compiled.step(camera, proximity),
                     reference.step_reference(camera, proximity))
+    assert kernel.steps == 300 and kernel.declined == 0
