@@ -1,10 +1,11 @@
 # The two commands: `make run` (set-up + one goal-search trial through the ROS graph) and
-# `make test` (set-up + the whole suite). Set-up is idempotent and incremental.
+# `make test` (set-up + the whole suite; `make test-fast`: no ROS, nothing slow). Set-up is
+# idempotent and incremental.
 SHELL := /bin/bash
 .DEFAULT_GOAL := run
 ENV := source scripts/env.sh &&
 
-.PHONY: setup run test bench clean reproduce sweep-chain-formation sweep-goal-search
+.PHONY: setup run test test-fast bench clean reproduce sweep-chain-formation sweep-goal-search
 
 setup:
 	@bash scripts/setup.sh
@@ -16,6 +17,11 @@ run: setup
 test: setup
 	@$(ENV) python -m pytest tests; rc=$$?; \
 	  if [ $$rc = 5 ]; then echo 'make test: pytest collected no tests' >&2; fi; exit $$rc
+
+# The tests that need no ROS and are quick (markers: tests/conftest.py), for the edit-test loop.
+test-fast: setup
+	@$(ENV) python -m pytest -m 'not ros and not slow' tests; rc=$$?; \
+	  if [ $$rc = 5 ]; then echo 'make test-fast: pytest collected no tests' >&2; fi; exit $$rc
 
 bench: setup
 	@$(ENV) python bench/run_all.py

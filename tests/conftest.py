@@ -28,9 +28,22 @@ _session_lease = lease_domain()
 os.environ['ROS_DOMAIN_ID'] = str(_session_lease.domain_id)
 
 
+#: Folders of tests that all need ROS (rclpy, nodes, the built workspace): marked `ros` here.
+#: Elsewhere a test that needs ROS is marked in its module; `-m "not ros"` runs the rest.
+ROS_FOLDERS = ('ros', 'trials')
+TESTS = REPO / 'tests'
+
+
 def pytest_configure(config) -> None:
     config.addinivalue_line('markers', 'ros: needs the built workspace and rclpy')
     config.addinivalue_line('markers', 'slow: takes more than a few seconds')
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    for item in items:
+        path = Path(str(item.fspath))
+        if path.is_relative_to(TESTS) and path.relative_to(TESTS).parts[0] in ROS_FOLDERS:
+            item.add_marker(pytest.mark.ros)
 
 
 @pytest.fixture

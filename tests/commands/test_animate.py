@@ -74,6 +74,7 @@ def test_states_come_from_the_status_topics_forward_filled(tmp_path):
                          read_swarm_states(tmp_path / 'plain')) is None
 
 
+@pytest.mark.slow
 def test_animate_writes_a_gif_with_the_right_frame_count(tmp_path, capsys):
     bag = write_bag(tmp_path / 'trial')
     out = tmp_path / 'anim' / 'trial.gif'

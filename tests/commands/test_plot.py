@@ -90,6 +90,7 @@ def _summary(plotted) -> list[dict]:
         return list(csv.DictReader(handle))
 
 
+@pytest.mark.slow   # the plotted figures: a whole results file
 def test_figures_for_every_group_and_measure(plotted):
     names = {p.name for p in plotted.glob('*.png')}
     expected = set()
@@ -112,6 +113,7 @@ def test_figures_for_every_group_and_measure(plotted):
         assert two.width > one.width * 1.5
 
 
+@pytest.mark.slow   # the plotted figures: a whole results file
 def test_summary_table_of_a_known_chain_formation_cell(plotted):
     rows = _summary(plotted)
     cell = [r for r in rows if r['experiment'] == 'chain_formation' and r['strategy'] == 'static'
@@ -133,6 +135,7 @@ def test_summary_table_of_a_known_chain_formation_cell(plotted):
     assert retried[0]['trials'] == '3' and retried[0]['errors'] == '0'
 
 
+@pytest.mark.slow   # the plotted figures: a whole results file
 def test_summary_table_of_a_known_goal_search_cell(plotted):
     cell = [r for r in _summary(plotted) if r['experiment'] == 'goal_search'
             and r['strategy'] == 'moving' and float(r['prey_distance']) == 2.25
@@ -148,6 +151,7 @@ def test_summary_table_of_a_known_goal_search_cell(plotted):
     assert float(cell['duration']) == 500.0
 
 
+@pytest.mark.slow   # the plotted figures: a whole results file
 def test_markdown_summary(plotted):
     text = (plotted / 'summary.md').read_text()
     assert '## Chain formation, 5 s-bots' in text

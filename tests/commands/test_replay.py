@@ -10,58 +10,22 @@ import time
 
 import pytest
 
-rclpy = pytest.importorskip('rclpy')
+from helpers.ros_required import import_rclpy
+rclpy = import_rclpy()
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 import swarm_interfaces.msg as sm  # noqa: E402
 
-from experiment_manager.cli import main as experiment  # noqa: E402
-from sbot_core.bags import typestore as bag_types  # noqa: E402
-from sbot_core.bags.recorder import BagRecorder  # noqa: E402
+from helpers.replay_bag import stamp_of, STEPS, write_bag  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 DELAY_S = 0.5
 EXPERIMENT = REPO / 'install' / 'experiment_manager' / 'lib' / 'experiment_manager' / 'experiment'
-TS = bag_types.swarm_typestore()
-T = TS.types
-STEPS = 30
-STEP_NS = 100_000_000
 QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 
-
-def stamp_of(k: int) -> int:
-    """Log time of step k [ns]: 0.1 s per step, a little late on every fifth (as recorded)."""
-    return k * STEP_NS + (3_000_000 if k % 5 == 0 else 0)
-
-
-def _time(ns: int):
-    return T['builtin_interfaces/msg/Time'](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
-def write_bag(path: Path, clock_every: int | None = None) -> Path:
-    """STEPS SwarmStates and LedColours; with clock_every, a recorded /clock every N steps."""
-    topics = {'/sim/swarm_state': bag_types.SWARM_STATE,
-              '/sbot_0/led': 'swarm_interfaces/msg/LedColour'}
-    if clock_every:
-        topics['/clock'] = 'rosgraph_msgs/msg/Clock'
-    header = T['std_msgs/msg/Header']
-    point = T['geometry_msgs/msg/Point']
-    with BagRecorder().open(path, topics, {'robots': 2, 'seed': 1}) as bag:
-        for k in range(STEPS):
-            t = stamp_of(k)
-            if clock_every and k % clock_every == 0:
-                bag.write('/clock', t, T['rosgraph_msgs/msg/Clock'](clock=_time(t)))
-            robots = [T['swarm_interfaces/msg/RobotState'](name=f'sbot_{i}', x=0.3 + 0.01 * k,
-                                                           y=0.1 * i, yaw=0.0, colour=4,
-                                                           fault=False) for i in range(2)]
-            bag.write('/sim/swarm_state', t, T[bag_types.SWARM_STATE](
-                header=header(stamp=_time(t), frame_id='world'), step=k, robots=robots,
-                nest=point(x=0.0, y=0.0, z=0.0), has_prey=False, prey=point(x=0.0, y=0.0, z=0.0)))
-            bag.write('/sbot_0/led', t, T['swarm_interfaces/msg/LedColour'](
-                header=header(stamp=_time(t), frame_id=''), step=k, colour=1 + k % 3))
-    return path
+pytestmark = pytest.mark.ros
 
 
 class Listener:
@@ -202,12 +166,3 @@ def test_replay_stops_cleanly_on_ctrl_c(tmp_path, listener, replay, ros_domain):
     assert proc.returncode == 130, err
     assert 'stopped after' in err and 'Traceback' not in err
     assert 3 <= len(listener.states) < STEPS
-
-
-def test_replay_refuses_unknown_topics_and_bad_rates(tmp_path, capsys):
-    bag = write_bag(tmp_path / 'b')
-    assert experiment(['replay', str(bag), '--topics', '/nope']) == 2
-    assert 'has no topic /nope' in capsys.readouterr().err
-    assert experiment(['replay', str(bag), '--rate', '0']) == 2
-    assert experiment(['replay', str(tmp_path / 'missing')]) == 2
-    assert 'no such bag' in capsys.readouterr().err

@@ -17,6 +17,7 @@ from sbot_core.experiments.trial_spec import TrialSpec
 from helpers.ros_process import executable
 
 
+@pytest.mark.slow
 def test_a_headless_bag_is_the_trial(tmp_path, capsys):
     """--headless --bag writes /sim/swarm_state, /status and /clock: the bag scores and
     inspects as the run itself."""

@@ -72,7 +72,8 @@ def test_pip_keys_that_rosdistro_lacks_are_in_the_workspace_rosdep_file():
     ours = yaml.safe_load((REPO / 'rosdep' / 'sbot.yaml').read_text())
     pip_keys = set()
     for folder, _ in PACKAGES.values():
-        pip_keys |= {key for key in declared(REPO / folder / 'package.xml') if key.endswith('-pip')}
+        pip_keys |= {key for key in declared(REPO / folder / 'package.xml')
+                     if key.endswith('-pip')}
     assert pip_keys, 'no package declares a pip dependency'
     assert not pip_keys - set(ours), f'rosdep/sbot.yaml lacks {sorted(pip_keys - set(ours))}'
 
@@ -87,6 +88,7 @@ def _copy_of_the_repository(dest: Path) -> Path:
     return dest
 
 
+@pytest.mark.ros
 @pytest.mark.slow
 def test_colcon_lists_and_builds_the_workspace_from_its_root(tmp_path):
     """What a ROS user types first: colcon list and colcon build in the repository root."""

@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-pytest.importorskip('rclpy')
+from helpers.ros_required import import_rclpy
+import_rclpy()
 
 from helpers.ros_process import executable, start, stop  # noqa: E402
 

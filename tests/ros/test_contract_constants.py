@@ -1,9 +1,8 @@
 """The core's codes are the messages' constants: colours.* = LedColour.*, State.* and
 Condition.* = ControllerStatus.*, so raw bytes convert either way without a table."""
 
-import pytest
-
-pytest.importorskip('rclpy')
+from helpers.ros_required import import_rclpy
+import_rclpy()
 
 from sbot_core import colours  # noqa: E402
 from sbot_core.controller.states import Condition, State  # noqa: E402

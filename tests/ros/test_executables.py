@@ -1,12 +1,11 @@
 """The executables lie where `ros2 run` looks for them, and start as ROS nodes."""
 
 import subprocess
-import sys
 import time
 
 import pytest
 
-from helpers.ros_process import executable, REPO, start, stop
+from helpers.ros_process import executable, start, stop
 
 EXECUTABLES = [('sbot_sim', 'sim'), ('sbot_controller', 'controller'),
                ('experiment_manager', 'experiment'), ('experiment_manager', 'recorder')]
@@ -46,21 +45,3 @@ def test_experiment_cli_answers_help():
     assert out.returncode == 0, out.stderr
     for verb in ('trial', 'score', 'sweep', 'plot', 'replay', 'animate'):
         assert verb in out.stdout
-
-
-def test_core_library_imports_without_rclpy():
-    """The ROS-free core must not need rclpy: import every module with rclpy made unimportable."""
-    code = (
-        'import sys, pkgutil, importlib\n'
-        "for name in ('rclpy', 'rosidl_runtime_py', 'swarm_interfaces'):\n"
-        '    sys.modules[name] = None\n'
-        'import sbot_core\n'
-        'mods = [m.name for m in pkgutil.iter_modules(sbot_core.__path__)]\n'
-        'for m in mods:\n'
-        "    importlib.import_module('sbot_core.' + m)\n"
-        "print(len(mods))\n")
-    env_path = str(REPO / 'src')
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         timeout=60, env={'PYTHONPATH': env_path, 'PATH': '/usr/bin:/bin'})
-    assert out.returncode == 0, out.stderr
-    assert int(out.stdout) >= 5

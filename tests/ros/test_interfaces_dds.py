@@ -4,9 +4,9 @@ import math
 import sys
 
 import numpy as np
-import pytest
 
-rclpy = pytest.importorskip('rclpy')
+from helpers.ros_required import import_rclpy
+rclpy = import_rclpy()
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 import swarm_interfaces.msg as msgs  # noqa: E402
 

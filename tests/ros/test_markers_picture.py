@@ -9,7 +9,8 @@ import matplotlib.colors
 import numpy as np
 import pytest
 
-rclpy = pytest.importorskip('rclpy')
+from helpers.ros_required import import_rclpy
+rclpy = import_rclpy()
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from swarm_interfaces.msg import LedColour  # noqa: E402

@@ -3,7 +3,8 @@ read-only and refused with the reason (nothing is accepted and then ignored)."""
 
 import pytest
 
-rclpy = pytest.importorskip('rclpy')
+from helpers.ros_required import import_rclpy
+rclpy = import_rclpy()
 from rcl_interfaces.srv import ListParameters, SetParameters  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402

@@ -6,6 +6,8 @@ import sys
 
 import pytest
 
+from helpers.ros_process import REPO
+
 MODULES = ['experiment_manager.graph', 'experiment_manager.graph.processes',
            'experiment_manager.graph.startup', 'experiment_manager.graph.run',
            'sbot_sim.lockstep', 'sbot_controller.pairing']
@@ -21,3 +23,21 @@ def test_imports_without_rclpy(module):
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          timeout=60)
     assert out.returncode == 0, out.stderr
+
+
+def test_core_library_imports_without_rclpy():
+    """The ROS-free core must not need rclpy: import every module with rclpy made unimportable."""
+    code = (
+        'import sys, pkgutil, importlib\n'
+        "for name in ('rclpy', 'rosidl_runtime_py', 'swarm_interfaces'):\n"
+        '    sys.modules[name] = None\n'
+        'import sbot_core\n'
+        'mods = [m.name for m in pkgutil.iter_modules(sbot_core.__path__)]\n'
+        'for m in mods:\n'
+        "    importlib.import_module('sbot_core.' + m)\n"
+        "print(len(mods))\n")
+    env_path = str(REPO / 'src')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=60, env={'PYTHONPATH': env_path, 'PATH': '/usr/bin:/bin'})
+    assert out.returncode == 0, out.stderr
+    assert int(out.stdout) >= 5

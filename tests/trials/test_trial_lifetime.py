@@ -10,7 +10,8 @@ import pytest
 from sbot_core.bags.series import read_swarm_states
 
 from helpers.trial_process import (
-    command_line, domain_leased, domain_of, experiment, kill_all, living, wait_for_stepping, wait_gone)
+    command_line, domain_leased, domain_of, experiment, kill_all, living, wait_for_stepping,
+    wait_gone)
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

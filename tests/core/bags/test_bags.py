@@ -568,6 +568,7 @@ def kill_recording(tmp_path, mode):
     return path
 
 
+@pytest.mark.slow
 def test_a_killed_recorder_leaves_a_recoverable_bag(tmp_path):
     path = kill_recording(tmp_path, 'recorder')
     assert not (path / 'metadata.yaml').exists()

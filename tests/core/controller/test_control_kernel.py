@@ -119,6 +119,7 @@ def assert_same(a, b) -> None:
         (bits(b.command.left), bits(b.command.right))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('dtype', [np.float32, np.float64])
 def test_random_scenes_give_the_reference_step_bit_for_bit(dtype, kernel):
     rng = np.random.default_rng(20261212)
@@ -268,6 +269,7 @@ def test_avoid_collisions_sums_in_sensor_order_with_libm():
         assert [bits(v) for v in got] == [bits(v) for v in expected]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('strategy', STRATEGIES)
 def test_whole_trials_are_the_same_with_the_reference_controller(strategy, monkeypatch,
                                                                  kernel):

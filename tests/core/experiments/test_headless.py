@@ -37,6 +37,7 @@ def test_the_trial_score_is_the_live_score_of_every_step(spec):
     assert run_headless(spec).score == result.score
 
 
+@pytest.mark.slow
 def test_stop_on_success_stops_at_the_first_step_with_the_prey_reached():
     full = run_headless(FAST_SUCCESS, record=True)
     first = int(np.flatnonzero(full.score.prey_reached_series)[0])

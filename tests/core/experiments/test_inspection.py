@@ -1,6 +1,7 @@
 """The trial inspection: events by condition, fragments followed over time, branches, loops."""
 
 import numpy as np
+import pytest
 
 from sbot_core import colours as C
 from sbot_core.experiments.headless import run_headless, timeline
@@ -99,6 +100,7 @@ def test_longest_orphan_run_is_per_robot_and_without_breaks():
     assert longest_orphan_run(np.zeros((5, 2), dtype=bool), 0.1) == 0.0
 
 
+@pytest.mark.slow
 def test_a_sweep_row_has_the_orphan_columns_of_its_trial():
     spec = TrialSpec(robots=5, strategy='moving', seed=1, duration=150.0,
                      p_expl_to_chain=0.1, p_chain_to_expl=0.01)

@@ -19,6 +19,8 @@ from sbot_core.experiments.scenario import chain, Placed, Scene
 from sbot_core.controller.states import Condition, State
 from sbot_core.experiments.trial_spec import TrialSpec
 
+pytestmark = pytest.mark.slow     # whole trials of minutes of simulated time
+
 #: [s] No fragment cut off from the nest lives longer than this in a whole trial: a member
 #: without a link leaves after t_orphan (20 s), and a fragment goes member by member.
 FRAGMENT_LIFETIME = 180.0

@@ -24,6 +24,7 @@ GRID = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
 
 # -- the shipped sweep files ----------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_full_chain_formation_sweep_is_the_source_experiment():
     trials = load_sweep(SWEEPS / 'chain_formation.yaml').trials()
     assert len(trials) == 2 * 3 * 10 * 10 * 100
@@ -39,6 +40,7 @@ def test_full_chain_formation_sweep_is_the_source_experiment():
     assert {s.seed for s in specs[:600]} == {0}
 
 
+@pytest.mark.slow
 def test_full_goal_search_sweep_has_per_strategy_prey_distances():
     trials = load_sweep(SWEEPS / 'goal_search.yaml').trials()
     assert len(trials) == (3 * 3 + 3) * 10 * 10 * 100
@@ -181,6 +183,7 @@ def _data_rows(path: Path) -> int:
     return max(0, path.read_text().count('\n') - 1)
 
 
+@pytest.mark.slow
 def test_sweep_end_to_end_resumes_after_a_kill_and_records_failures(tmp_path):
     from distributed import LocalCluster
 
