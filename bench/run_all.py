@@ -2,6 +2,7 @@
 
     python bench/run_all.py            # all
     python bench/run_all.py headless   # one or more of: headless sim ros bag sweep pacing
+                                       # perception
 """
 
 from pathlib import Path
@@ -16,6 +17,7 @@ SUITE = {
     'ros': ['bench_ros_graph.py'],
     'sweep': ['bench_sweep.py'],
     'pacing': ['bench_pacing.py'],
+    'perception': ['bench_perception.py'],
 }
 
 

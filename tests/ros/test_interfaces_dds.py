@@ -87,4 +87,6 @@ def test_every_custom_type_round_trips_between_processes(ros_domain, tmp_path):
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-        assert stop(echo) is not None
+        code = stop(echo)
+    # The echo process ends cleanly on Ctrl-C (not killed after stop's timeout: -9).
+    assert code == 0, (tmp_path / 'echo.log').read_text()

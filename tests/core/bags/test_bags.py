@@ -9,7 +9,6 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
@@ -418,7 +417,8 @@ def test_big_endian_messages_are_read_through_rosbags(tmp_path):
     assert score_bag(path).completion_time == pytest.approx(0.5)
 
 
-def test_read_and_score_10_robots_10000_messages_is_fast(tmp_path):
+def test_read_and_score_10_robots_10000_messages(tmp_path):
+    """Every message read back and scored (how fast: bench/bench_bag_scoring.py)."""
     rng = np.random.default_rng(2)
     template = swarm_state(0, [robot(f'sbot_{i}', 0, 0) for i in range(10)], prey=(2.7, 0.0))
     path = tmp_path / 'big'
@@ -432,12 +432,7 @@ def test_read_and_score_10_robots_10000_messages_is_fast(tmp_path):
                 r.x, r.y = positions[k, i]
                 r.colour = int(codes[k, i])
             bag.write_raw(SWARM_STATE_TOPIC, k * 100_000_000, cdr(template))
-    best = float('inf')
-    for _ in range(2):
-        started = time.perf_counter()
-        score = score_bag(path)
-        best = min(best, time.perf_counter() - started)
-    assert best < 1.0, f'read + score took {best:.3f} s'
+    score = score_bag(path)
     series = read_swarm_states(path)
     assert np.array_equal(series.positions, positions) and np.array_equal(series.colours, codes)
     assert len(score.time) == 10_000

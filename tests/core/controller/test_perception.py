@@ -1,7 +1,6 @@
 """Perceived objects from camera scans: runs, wrap-around, occlusion, width (SPEC section 4)."""
 
 import math
-import timeit
 
 import numpy as np
 import pytest
@@ -187,14 +186,6 @@ def test_uses_the_reading_increment():
     cam = scan((10, 1, C.RED, 0.3))
     assert cam.angle_increment == pytest.approx(float(CAMERA_ANGLE_INCREMENT))
     assert perceive(cam)[0].bearing == pytest.approx(10 * float(CAMERA_ANGLE_INCREMENT))
-
-
-def test_fast_enough():
-    cam = scan((350, 20, C.NEST, 0.2), (40, 15, C.BLUE, 0.3), (100, 10, C.WHITE, 0.25),
-               (200, 8, C.GREEN, 0.45), (210, 3, C.WHITE, 0.1))
-    n = 2000
-    per_scan = min(timeit.repeat(lambda: perceive(cam), number=n, repeat=3)) / n
-    assert per_scan < 100e-6   # about 20 us here; generous for loaded CI machines
 
 
 def test_the_perception_queries_equal_their_definitions_over_the_objects():

@@ -15,6 +15,7 @@ import pytest
 from sbot_core.experiments.sweep import (
     COLUMNS, latest_rows, load_sweep, read_results, ResultsFile, run_trial, STATUS_ERROR,
     STATUS_OK, sweep_from_dict, SweepError, trial_id)
+from sbot_core.experiments.headless import run_headless
 from sbot_core.experiments.trial_spec import TrialSpec
 
 REPO = Path(__file__).resolve().parents[3]
@@ -117,10 +118,14 @@ def test_a_trial_that_fails_at_run_time_returns_an_error_row():
 
 
 def test_a_trial_row_has_spec_score_and_time():
-    row = run_trial(TrialSpec(strategy='static', robots=3, duration=5.0, seed=2).to_dict())
+    spec = TrialSpec(strategy='static', robots=3, duration=5.0, seed=2)
+    row = run_trial(spec.to_dict())
     assert row['status'] == STATUS_OK and row['error'] == ''
     assert set(COLUMNS) <= set(row)
-    assert row['steps'] == 51 and row['t_exp'] == 5.0 and row['chains'] >= 0
+    assert row['steps'] == 51 and row['t_exp'] == 5.0
+    # The row's score is the trial's.
+    score = run_headless(spec).score.to_json_dict()
+    assert {k: row[k] for k in score if k in row} == {k: v for k, v in score.items() if k in row}
     assert row['wall_time'] > 0 and row['mode'] == 'headless' and row['seed'] == 2
 
 
@@ -230,8 +235,13 @@ def test_sweep_end_to_end_resumes_after_a_kill_and_records_failures(tmp_path):
             assert 'PlacementError' in row['error'], row
             assert row['chains'] is None
         else:
-            assert row['error'] is None and row['steps'] == 401 and row['chains'] >= 0
+            assert row['error'] is None and row['steps'] == 401
             assert row['wall_time'] > 0 and row['t_exp'] == 40.0
+    # A row read back holds its trial's score (one of them, rerun here).
+    row = next(r for r in after if r['status'] == STATUS_OK)
+    spec = TrialSpec.from_dict({f: row[f] for f in TrialSpec.__dataclass_fields__})
+    score = run_headless(spec).score
+    assert (row['chains'], row['max_distance']) == (score.chains, score.max_distance)
     new_errors = {r['trial_id'] for r in after if r['status'] == STATUS_ERROR} - \
         {r['trial_id'] for r in before}
     assert second.returncode == (1 if new_errors else 0), second.stderr
