@@ -92,7 +92,7 @@ def cast_all(poses: np.ndarray, robot_colours: np.ndarray, *, r_sbot: float,
 def _bodies(poses, robot_colours, static_xyr, static_colours) -> tuple:
     """The camera's inputs as C-contiguous arrays: poses float64 (N, 3), robot colours uint8
     (N,), static bodies float64 (M, 3) and their colours uint8 (M,); checked for one colour per
-    body."""
+    body and finite values."""
     poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
     if static_xyr is None or len(static_xyr) == 0:
         static_xyr = np.zeros((0, 3))
@@ -103,6 +103,10 @@ def _bodies(poses, robot_colours, static_xyr, static_colours) -> tuple:
     robot_colours = np.ascontiguousarray(robot_colours, dtype=np.uint8)
     if robot_colours.shape != (poses.shape[0],):
         raise ValueError('robot_colours must give one colour per robot')
+    # A NaN or infinite yaw (or position) has no bearing: the kernel would index rays outside
+    # the scan with it.
+    if not (np.isfinite(poses).all() and np.isfinite(static_xyr).all()):
+        raise ValueError('the camera needs finite poses and bodies (x, y [m], yaw [rad])')
     return (poses, robot_colours, static_xyr,
             np.ascontiguousarray(static_colours, dtype=np.uint8))
 
