@@ -92,7 +92,7 @@ class TrialRun:
 
     @property
     def started(self) -> Launcher:
-        """The launcher of the processes `start` started (every later phase needs them)."""
+        """The launcher of the processes that `start` began: every later phase needs it."""
         assert self.launcher is not None, 'start() first'
         return self.launcher
 
