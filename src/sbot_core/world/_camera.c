@@ -119,6 +119,10 @@ kernels_cast_all(PyObject *self, PyObject *args)
             const double centre = atan2(im, re);
             const double ratio = radius_sq / dist_sq;
             const double half = asin(sqrt(ratio < 1.0 ? ratio : 1.0));
+            if (!(isfinite(centre) && isfinite(half))) {
+                continue;       /* a pose that is not finite (camera.py refuses it) has no
+                                 * bearing: floor() of NaN would index outside the scan */
+            }
             int64_t k_lo = (int64_t)floor((centre - half) * inv_increment);
             int64_t count = (int64_t)floor((centre + half) * inv_increment) - k_lo + 2;
             if (count > n) {

@@ -397,3 +397,17 @@ def test_the_compiled_noise_is_the_numpy_reference_bit_for_bit(noise):
         add_noise_reference(*want, noise, np.random.default_rng(trial), D_CAM)
         np.testing.assert_array_equal(got[0], want[0])
         np.testing.assert_array_equal(got[1], want[1])
+
+
+def test_the_kernel_gives_a_viewer_whose_pose_is_not_finite_no_bearing():
+    """camera.cast_all refuses such poses; the kernel itself sees nothing from them rather
+    than index outside the scan (tests/packaging/test_sanitizers.py runs this under ASan)."""
+    from sbot_core.world import _camera, camera
+    poses = np.array([[0.0, 0.0, np.nan], [0.2, 0.0, 0.0], [np.inf, 0.0, 0.0]])
+    ray_cos, ray_sin = camera._ray_directions(360)
+    ranges, seen = np.empty((3, 360)), np.empty((3, 360), dtype=np.uint8)
+    _camera.cast_all(poses, np.full(3, col.WHITE, dtype=np.uint8), np.zeros((0, 3)),
+                     np.zeros(0, dtype=np.uint8), 0.058, 0.5, ray_cos, ray_sin, ranges, seen)
+    assert np.isinf(ranges[0]).all() and not seen[0].any()
+    with pytest.raises(ValueError, match='finite'):
+        camera.cast_all(poses, np.full(3, col.WHITE, dtype=np.uint8), r_sbot=0.058, d_camera=0.5)
