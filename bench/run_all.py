@@ -3,6 +3,7 @@ own figures.
 
     python bench/run_all.py            # all
     python bench/run_all.py headless   # one or more of: headless sim ros bag sweep pacing
+                                       # perception
 """
 
 from pathlib import Path
@@ -17,6 +18,7 @@ SUITE = {
     'ros': ['bench_ros_graph.py'],
     'sweep': ['bench_sweep.py'],
     'pacing': ['bench_pacing.py'],
+    'perception': ['bench_perception.py'],
 }
 
 

@@ -91,6 +91,7 @@ def _copy_of_the_repository(dest: Path) -> Path:
     return dest
 
 
+@pytest.mark.ros
 @pytest.mark.slow
 @pytest.mark.timeout(2400)      # a build of the interfaces from scratch, then the lint tests
 def test_colcon_lists_and_builds_the_workspace_from_its_root(tmp_path):
