@@ -56,7 +56,8 @@ fi
 #     controller/_perception.c: the scan's; controller/_control.c: the control step), built in
 #     place next to the sources the editable install points at; rebuilt when a C source, a
 #     header or setup.py change.
-kernels_hash=$(cat src/setup.py src/sbot_core/*/*.c src/include/*.h | sha1sum | cut -c1-16)
+kernels_hash=$(cat src/setup.py src/sbot_core/*/*.c src/sbot_core/*/*.h src/include/*.h | sha1sum \
+  | cut -c1-16)
 kernels_built() {
   ls src/sbot_core/world/_camera.*.so src/sbot_core/controller/_perception.*.so \
     src/sbot_core/controller/_control.*.so >/dev/null 2>&1

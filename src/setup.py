@@ -14,11 +14,17 @@ COMPILE_ARGS = ['-O2', '-ffp-contract=off', '-std=c11', '-Wall', '-Wextra',
                 '-Wno-unused-parameter']
 
 HEADERS = ['include/buffer_format.h', 'include/scan_runs.h']
+#: The parts of the control step's source, beside the Python modules they transcribe.
+CONTROL_PARTS = ['sbot_core/controller/control_behaviours.h',
+                 'sbot_core/controller/control_transitions.h',
+                 'sbot_core/controller/control_motion.h',
+                 'sbot_core/controller/control_readings.h']
 
 
 def extension(name: str) -> Extension:
     """sbot_core.<package>._<module> from sbot_core/<package>/_<module>.c."""
-    return Extension(name, [name.replace('.', '/') + '.c'], depends=HEADERS,
+    depends = HEADERS + (CONTROL_PARTS if name.endswith('._control') else [])
+    return Extension(name, [name.replace('.', '/') + '.c'], depends=depends,
                      include_dirs=['include'], extra_compile_args=COMPILE_ARGS)
 
 
