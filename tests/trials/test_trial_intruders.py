@@ -18,9 +18,10 @@ from helpers.trial_process import (
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 INJECTOR = Path(__file__).resolve().parents[1] / 'helpers' / 'injector.py'
-# Free-running at real time: about 12 s of wall time, enough for the foreign node to start,
-# be discovered and be seen by the sim's watch (every 0.5 s).
-TRIAL = ('trial', '--robots', '2', '--seed', '3', '--duration', '12', '--free-running',
+# Free-running at real time: about 25 s of wall time, enough for the foreign node to start (a
+# few seconds on a loaded machine: 12 s were not always enough), be discovered and be seen by
+# the sim's watch (every 0.5 s).
+TRIAL = ('trial', '--robots', '2', '--seed', '3', '--duration', '25', '--free-running',
          '--real-time-factor', '1.0', '--json')
 
 

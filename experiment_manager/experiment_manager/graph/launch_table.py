@@ -145,11 +145,11 @@ def node_arguments(process: ProcessSpec) -> dict:
     """launch_ros.actions.Node's keyword arguments for one process of the table: the command
     line ProcessSpec.command() spells, as a launch file gives it (parameter files first, then
     the `-p` values, so the same ones win)."""
-    parameters = [os.fspath(p.path) for p in process.params_files]
+    parameters: list[str | dict] = [os.fspath(p.path) for p in process.params_files]
     if process.parameters:
         parameters.append({name: _plain(v) for name, v in process.parameters.items()})
-    node = {'package': process.package, 'executable': process.executable,
-            'output': 'screen'}
+    node: dict[str, object] = {'package': process.package, 'executable': process.executable,
+                               'output': 'screen'}
     if process.namespace:
         node['namespace'] = process.namespace
     if parameters:

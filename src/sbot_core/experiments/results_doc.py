@@ -23,6 +23,7 @@ AXIS_NAMES = {'p_expl_to_chain': 'P_explâ†’chain', 'p_chain_to_expl': 'P_chainâ†
 @dataclass
 class Progress:
     """How far one experiment's sweep has come."""
+
     experiment: str
     results: str            # the results file, as the document names it
     done: int = 0           # trials with a row (ok or error)
