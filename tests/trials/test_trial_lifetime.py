@@ -1,8 +1,12 @@
 """A trial's processes live no longer than its manager, however the manager ends, and its ROS
 domain stays leased for as long as any of them lives."""
 
+import contextlib
+from pathlib import Path
 import signal
+import subprocess
 import time
+from typing import Iterator
 
 import psutil
 import pytest
@@ -26,15 +30,32 @@ def _assert_finished_bag(bag) -> None:
     assert list(series.steps) == list(range(len(series))), 'steps missing in the bag'
 
 
-def test_children_die_with_a_killed_manager_and_keep_the_domain_until_they_are_gone(
-        tmp_path):
+@contextlib.contextmanager
+def stepping_trial(tmp_path, minimum_children: int = 5
+                   ) -> Iterator[tuple[subprocess.Popen, list, Path]]:
+    """A 3-robot trial once it steps: the manager, its children (sim, recorder, controllers)
+    and the bag; whatever the test does to them, nothing of it outlives the test."""
     bag = tmp_path / 'bag'
     proc = experiment(*TRIAL, '--bag', str(bag))
-    children = []
+    children: list = []
     try:
         wait_for_stepping(tmp_path / 'bag_logs', proc, settle_s=1.0)
         children = psutil.Process(proc.pid).children(recursive=True)
-        assert len(children) >= 5, 'expected sim, recorder and 3 controllers'
+        assert len(children) >= minimum_children, 'expected sim, recorder and 3 controllers'
+        yield proc, children, bag
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate(timeout=30)
+        for child in living(children):
+            with contextlib.suppress(psutil.NoSuchProcess):
+                child.resume()
+        kill_all(children)
+
+
+def test_children_die_with_a_killed_manager_and_keep_the_domain_until_they_are_gone(
+        tmp_path):
+    with stepping_trial(tmp_path) as (proc, children, bag):
         domain = domain_of(children)
         recorder = [p for p in children if f'bag:={bag}' in command_line(p)]
         assert len(recorder) == 1
@@ -59,27 +80,11 @@ def test_children_die_with_a_killed_manager_and_keep_the_domain_until_they_are_g
         assert not domain_leased(domain), 'the domain is still leased with nothing in it'
         # The recorder ended on its death signal as on Ctrl-C: the bag is finished.
         _assert_finished_bag(bag)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate(timeout=30)
-        for child in living(children):
-            try:
-                child.resume()
-            except psutil.NoSuchProcess:
-                pass
-        kill_all(children)
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_a_second_signal_does_not_abort_the_clean_up(tmp_path, sig):
-    bag = tmp_path / 'bag'
-    proc = experiment(*TRIAL, '--bag', str(bag))
-    children = []
-    try:
-        wait_for_stepping(tmp_path / 'bag_logs', proc, settle_s=1.0)
-        children = psutil.Process(proc.pid).children(recursive=True)
-        assert len(children) >= 5, 'expected sim, recorder and 3 controllers'
+    with stepping_trial(tmp_path) as (proc, children, bag):
         domain = domain_of(children)
         proc.send_signal(sig)
         time.sleep(0.3)
@@ -92,21 +97,11 @@ def test_a_second_signal_does_not_abort_the_clean_up(tmp_path, sig):
         assert not left, f'left behind: {[command_line(p) for p in left]}'
         _assert_finished_bag(bag)
         assert not domain_leased(domain)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate(timeout=30)
-        kill_all(children)
 
 
 @pytest.mark.parametrize('victim', ['sim', 'recorder'])
 def test_a_killed_sim_or_recorder_fails_the_trial_and_leaves_a_readable_bag(tmp_path, victim):
-    bag = tmp_path / 'bag'
-    proc = experiment(*TRIAL, '--bag', str(bag))
-    children = []
-    try:
-        wait_for_stepping(tmp_path / 'bag_logs', proc, settle_s=1.0)
-        children = psutil.Process(proc.pid).children(recursive=True)
+    with stepping_trial(tmp_path) as (proc, children, bag):
         domain = domain_of(children)
         mark = 'sbot_sim' if victim == 'sim' else f'bag:={bag}'
         (target,) = [p for p in children if mark in command_line(p)]
@@ -122,8 +117,3 @@ def test_a_killed_sim_or_recorder_fails_the_trial_and_leaves_a_readable_bag(tmp_
         # The sim killed: the recorder closed the bag. The recorder killed: the manager
         # rebuilt the bag from what it had flushed. Either way it reads without gaps.
         _assert_finished_bag(bag)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate(timeout=30)
-        kill_all(children)

@@ -2,11 +2,22 @@
 sweep's cells."""
 
 import math
+from typing import Iterator
 
 from sbot_core.experiments.cells import CHAIN_FORMATION, Cell, strategy_rank
 from sbot_core.experiments.reproduction import (
     AXES, Check, GRID, LINEAR_GROWTH, R_NEST, cell_at, cells_of, grid_mean, group_cells,
     marginal, p_label)
+
+
+def _grids(groups: dict[tuple, list[Cell]], robot_counts: list[int], strategies: list[str]
+           ) -> Iterator[tuple[int, str, list[Cell]]]:
+    """(robots, strategy, cells) of every chain-formation grid there are cells of."""
+    for n in robot_counts:
+        for s in strategies:
+            members = cells_of(groups, n, 0.0, s)
+            if members:
+                yield n, s, members
 
 
 def chain_formation_checks(cells: list[Cell]) -> list[Check]:
@@ -32,21 +43,17 @@ def chain_formation_checks(cells: list[Cell]) -> list[Check]:
         '; '.join(parts)))
 
     parts, holds = [], True
-    for n in robot_counts:
-        for s in strategies:
-            members = cells_of(groups, n, 0.0, s)
-            if not members:
-                continue
-            spread = {}
-            for pe in (min(GRID), max(GRID)):
-                row = [c.chains_mean for c in members if c.p_expl_to_chain == pe]
-                spread[pe] = (max(row) - min(row)) if row else math.nan
-            if any(math.isnan(v) for v in spread.values()):
-                continue
-            ok = bool(spread[max(GRID)] > spread[min(GRID)])
-            holds &= ok
-            parts.append(f'{s} {n}: {spread[min(GRID)]:.2f} vs {spread[max(GRID)]:.2f}'
-                         + ('' if ok else ' (not so)'))
+    for n, s, members in _grids(groups, robot_counts, strategies):
+        spread = {}
+        for pe in (min(GRID), max(GRID)):
+            row = [c.chains_mean for c in members if c.p_expl_to_chain == pe]
+            spread[pe] = (max(row) - min(row)) if row else math.nan
+        if any(math.isnan(v) for v in spread.values()):
+            continue
+        ok = bool(spread[max(GRID)] > spread[min(GRID)])
+        holds &= ok
+        parts.append(f'{s} {n}: {spread[min(GRID)]:.2f} vs {spread[max(GRID)]:.2f}'
+                     + ('' if ok else ' (not so)'))
     checks.append(Check(
         'P_chain→expl changes the number of chains only when P_expl→chain is high (4.2.2)',
         'range of the cell means of chains over P_chain→expl, at P_expl→chain 0.001 vs 1.0',
@@ -124,26 +131,22 @@ def chain_formation_checks(cells: list[Cell]) -> list[Check]:
         'probabilities', holds, '; '.join(parts)))
 
     parts, holds = [], True
-    for n in robot_counts:
-        for s in strategies:
-            members = cells_of(groups, n, 0.0, s)
-            if not members:
+    for n, s, members in _grids(groups, robot_counts, strategies):
+        for axis, name in zip(AXES, ('P_expl→chain', 'P_chain→expl')):
+            line = marginal(members, 'max_distance_mean', axis)
+            if len(line) < 2:
                 continue
-            for axis, name in zip(AXES, ('P_expl→chain', 'P_chain→expl')):
-                line = marginal(members, 'max_distance_mean', axis)
-                if len(line) < 2:
-                    continue
-                ok = line[min(line)] > line[max(line)]
-                holds &= ok
-                if not ok:
-                    parts.append(f'{s} {n} robots along {name}: {line[min(line)]:.2f} vs '
-                                 f'{line[max(line)]:.2f} m')
-            both = cell_at(members, min(GRID), min(GRID))
-            most = max(members, key=lambda c: c.max_distance_mean)
-            parts.append(f'{s} {n}: farthest at {p_label(most.p_expl_to_chain)} / '
-                         f'{p_label(most.p_chain_to_expl)} ({most.max_distance_mean:.2f} m)'
-                         + (f', at 0.001 / 0.001 {both.max_distance_mean:.2f} m' if both
-                            else ''))
+            ok = line[min(line)] > line[max(line)]
+            holds &= ok
+            if not ok:
+                parts.append(f'{s} {n} robots along {name}: {line[min(line)]:.2f} vs '
+                             f'{line[max(line)]:.2f} m')
+        both = cell_at(members, min(GRID), min(GRID))
+        most = max(members, key=lambda c: c.max_distance_mean)
+        parts.append(f'{s} {n}: farthest at {p_label(most.p_expl_to_chain)} / '
+                     f'{p_label(most.p_chain_to_expl)} ({most.max_distance_mean:.2f} m)'
+                     + (f', at 0.001 / 0.001 {both.max_distance_mean:.2f} m' if both
+                        else ''))
     checks.append(Check(
         'chains reach farther for smaller values of both probabilities (4.2.3)',
         'reach averaged over the other probability, at 0.001 vs 1.0, along each axis',
