@@ -32,6 +32,46 @@ def test_the_first_signal_interrupts_and_a_second_one_leaves_the_clean_up_alone(
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
+def _converts_exceptions() -> None:
+    """What rclpy's executor does to a handler's KeyboardInterrupt raised inside its C++."""
+    try:
+        _send(signal.SIGTERM)
+    except BaseException as exc:
+        raise RuntimeError('Unable to convert call argument') from exc
+
+
+@pytest.mark.parametrize('handler', ['default', 'program'])
+def test_an_interruption_turned_into_another_error_is_given_back(handler):
+    class Terminated(KeyboardInterrupt):
+        pass
+
+    def on_sigterm(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, on_sigterm if handler == 'program' else
+                             signal.default_int_handler)
+    try:
+        with pytest.raises(Terminated if handler == 'program' else KeyboardInterrupt):
+            with SignalGuard() as guard:
+                try:
+                    _converts_exceptions()
+                except Exception:
+                    guard.interruption_lost()
+                    raise
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def test_an_error_without_a_signal_is_left_as_it_is():
+    with pytest.raises(RuntimeError):
+        with SignalGuard() as guard:
+            try:
+                raise RuntimeError('a real error')
+            except Exception:
+                guard.interruption_lost()
+                raise
+
+
 def test_a_signal_during_the_clean_up_of_a_finished_trial_waits_for_its_end():
     steps = []
     with pytest.raises(KeyboardInterrupt):

@@ -60,6 +60,9 @@ def run_ros_trial(spec: TrialSpec, bag: Path, progress=None, log_dir: Path | Non
             run.start()
             run.wait_until_connected(startup_timeout)
             run.follow(startup_timeout, stall_timeout)
+        except Exception:
+            signals.interruption_lost()     # a signal's KeyboardInterrupt that rclpy re-raised
+            raise
         finally:
             signals.clean_up()
             run.shut_down()

@@ -20,6 +20,7 @@ class SignalGuard:
     def __init__(self) -> None:
         self._previous: dict = {}
         self._interrupted = False     # a signal was delivered as an interruption
+        self._first: int | None = None    # that signal
         self._deferred: list[int] = []
         self._cleaning_up = False
 
@@ -41,7 +42,19 @@ class SignalGuard:
                  'processes are still being stopped and its bag closed')
             return
         self._interrupted = True
+        self._first = signum
         self._deliver(signum, frame)
+
+    def interruption_lost(self) -> None:
+        """Deliver the first signal again if its interruption got lost, else return.
+
+        Python runs a handler wherever the main thread is, also inside a C extension's callback;
+        rclpy's executor then turns the handler's KeyboardInterrupt into a RuntimeError of its
+        own ("Unable to convert call argument"). Called where such an error is caught, this
+        gives back the interruption it was, so the trial is cleaned up as interrupted.
+        """
+        if self._interrupted and self._first is not None:
+            self._deliver(self._first, None)
 
     def _deliver(self, signum: int, frame) -> None:
         previous = self._previous.get(signum)
