@@ -10,7 +10,7 @@ import subprocess
 import numpy as np
 import pytest
 import rclpy
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 
 from helpers import launch_standin
 from helpers.ros_process import executable, REPO, start, stop, wait_for
@@ -19,6 +19,7 @@ from sbot_core.experiments.bag_scoring import score_bag
 from sbot_core.experiments.headless import run_headless
 from sbot_core.experiments.trial_spec import TrialSpec
 from std_msgs.msg import UInt64
+from swarm_interfaces.msg import CameraScan
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -78,11 +79,23 @@ def test_launched_controllers_beside_the_launched_sim_keep_the_driver_contract(
     assert [c.namespace for c in controllers] == ['/sbot_0', '/sbot_1']
     procs = [start(launch_standin.command(node, tmp_path), log_path=tmp_path / f'{i}.log')
              for i, node in enumerate([sim, *controllers])]
+    rclpy.init()
+    probe = rclpy.create_node('launched_driver_probe')
+    scans = []
+    probe.create_subscription(CameraScan, '/sbot_1/camera_scan', scans.append,
+                              qos_profile_sensor_data)
     try:
+        # The check measures rates over its window: start it once the sim publishes (its
+        # start-up takes seconds on a loaded machine, longer than the window).
+        started = wait_for(lambda: len(scans) >= 3, timeout=120,
+                           spin=lambda t: rclpy.spin_once(probe, timeout_sec=t))
+        assert started, 'the launched sim never published /sbot_1/camera_scan'
         out = subprocess.run([executable('experiment_manager', 'experiment'), 'check-driver',
                               '--namespace', '/sbot_1', '--duration', '3', '--json'],
                              capture_output=True, text=True, timeout=90)
     finally:
+        probe.destroy_node()
+        rclpy.shutdown()
         for proc in reversed(procs):
             stop(proc)
     result = json.loads(out.stdout)
