@@ -40,12 +40,19 @@ def test_a_launched_trial_records_the_headless_trial(tmp_path, monkeypatch, ros_
     rclpy.init()
     node = rclpy.create_node('launched_trial_probe')
     recorded = []
-    node.create_subscription(UInt64, '/recorder/swarm_state_step',
-                             lambda m: recorded.append(m.data),
-                             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    steps = node.create_subscription(
+        UInt64, '/recorder/swarm_state_step', lambda m: recorded.append(m.data),
+        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
     procs = []
     try:
         for i, launched in enumerate(nodes):
+            if launched.executable == 'sim':
+                # This probe hears the recorder's progress only once matched, and a lock-stepped
+                # trial of 80 steps can be over in a second: the sim (free to start whenever
+                # its recorder and controllers are there) is started once the probe listens.
+                assert wait_for(lambda: steps.get_publisher_count() > 0, timeout=120,
+                                spin=lambda t: rclpy.spin_once(node, timeout_sec=t)), \
+                    'the recorder never published its progress'
             procs.append(start(launch_standin.command(launched, tmp_path),
                                log_path=tmp_path / f'{i}_{launched.executable}.log'))
         done = wait_for(lambda: recorded and recorded[-1] >= SPEC.steps, timeout=180,

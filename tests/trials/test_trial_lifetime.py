@@ -11,6 +11,7 @@ from typing import Iterator
 import psutil
 import pytest
 
+from sbot_core.bags.recovery import scan_mcap
 from sbot_core.bags.series import read_swarm_states
 
 from helpers.trial_process import (
@@ -28,6 +29,23 @@ def _assert_finished_bag(bag) -> None:
     series = read_swarm_states(bag)
     assert len(series) > 10
     assert list(series.steps) == list(range(len(series))), 'steps missing in the bag'
+
+
+def _flushed_states(bag: Path, timeout: float = 60.0) -> int:
+    """The SwarmState messages in the whole records of the bag's MCAP file, once there are
+    more than ten of them or the timeout is over."""
+    deadline = time.monotonic() + timeout
+    found = 0
+    while time.monotonic() < deadline:
+        for mcap in bag.glob('*.mcap'):
+            scan = scan_mcap(mcap)
+            state = {cid for cid, (_, topic, _, _) in scan.channels.items()
+                     if topic == '/sim/swarm_state'}
+            found = sum(1 for cid, _, _ in scan.messages if cid in state)
+        if found > 10:
+            break
+        time.sleep(0.5)
+    return found
 
 
 @contextlib.contextmanager
@@ -105,6 +123,9 @@ def test_a_killed_sim_or_recorder_fails_the_trial_and_leaves_a_readable_bag(tmp_
         domain = domain_of(children)
         mark = 'sbot_sim' if victim == 'sim' else f'bag:={bag}'
         (target,) = [p for p in children if mark in command_line(p)]
+        # What the recorder had flushed is what the manager rebuilds: kill it once a chunk
+        # of states is on disk (seconds of stepping on a loaded machine).
+        assert _flushed_states(bag) > 10, 'the recorder never flushed a chunk of states'
         target.kill()
         _, err = proc.communicate(timeout=90)
         # A failed trial (exit 1) with one line that names the process, not a traceback.
