@@ -62,7 +62,8 @@ def test_a_sweep_under_way_is_reported_with_its_seeds_and_resumes_into_the_docum
     write_rows(layout['sweep'], layout['csv'], {0})
     assert run(layout) == 0
     text = layout['out'].read_text()
-    assert '| Chain formation | `cf.csv` | 2 of 4 | 0 | 0–0 | running (resumes) |' in text
+    assert ('| Chain formation | `cf.csv` | 2 of 4 | 0 | 0–0 | '
+            'partial (make reproduce resumes it) |') in text
     assert '| moving | 5 | 0.01 / 0.01 | 1 | 1.90 ± – | 1.00 ± – |' in text
     assert '{{' not in text
     assert sorted(p.name for p in layout['figures'].glob('*.png')) == [

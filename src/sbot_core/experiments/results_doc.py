@@ -57,7 +57,8 @@ def status_block(progress: list[Progress]) -> str:
     for p in progress:
         seeds = (f'{min(p.seeds)}–{max(p.seeds)}' if p.seeds else 'none yet')
         rows.append([KIND_TITLES[p.experiment], f'`{p.results}`', f'{p.done} of {p.total}',
-                     str(p.errors), seeds, 'complete' if p.complete else 'running (resumes)'])
+                     str(p.errors), seeds,
+                     'complete' if p.complete else 'partial (make reproduce resumes it)'])
     return _table(['experiment', 'results file', 'trials', 'errors', 'seeds in every cell',
                    'state'], rows)
 
