@@ -1,7 +1,9 @@
 """`experiment check-driver --namespace /sbot_3`: does a running driver keep the controller's
 contract? It listens to the robot's camera_scan and proximity (and, when a controller runs,
 its wheel_speeds) for --duration seconds, checks what came (driver_check.py) and prints every
-check with its figures; exit 0 when all pass, 1 otherwise.
+check with its figures; exit 0 when all pass, 1 otherwise. The window opens at the first message
+(up to --wait seconds after start): discovering a driver takes seconds on a loaded host, and a
+window that opened before that would measure the discovery, not the driver.
 
     experiment check-driver --namespace /sbot_3 --duration 10
     experiment check-driver --namespace /sbot_3 --json
@@ -9,6 +11,7 @@ check with its figures; exit 0 when all pass, 1 otherwise.
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -19,8 +22,9 @@ def _stamp(header) -> float:
     return header.stamp.sec + header.stamp.nanosec * 1e-9
 
 
-def observe(namespace: str, duration: float) -> Observation:
-    """Subscribe in `namespace` and collect for `duration` seconds (wall time)."""
+def observe(namespace: str, duration: float, wait: float = 10.0) -> Observation:
+    """Subscribe in `namespace`, wait up to `wait` seconds for the first scan or proximity
+    reading and collect from then on for `duration` seconds (wall time)."""
     import rclpy
     from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
     from swarm_interfaces.msg import CameraScan, Proximity, WheelSpeeds
@@ -39,6 +43,9 @@ def observe(namespace: str, duration: float) -> Observation:
             Answer(time.monotonic(), _stamp(m.header), int(m.step), float(m.left),
                    float(m.right))),
             QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        first = time.monotonic() + wait
+        while time.monotonic() < first and not (obs.scans or obs.proximity):
+            rclpy.spin_once(node, timeout_sec=0.05)
         end = time.monotonic() + duration
         while time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.05)
@@ -49,11 +56,14 @@ def observe(namespace: str, duration: float) -> Observation:
 
 
 def main(args: argparse.Namespace) -> int:
-    if args.duration <= 0:
+    if not 0 < args.duration < math.inf:
         print('experiment check-driver: --duration must be > 0 s', file=sys.stderr)
         return 2
+    if not 0 <= args.wait < math.inf:
+        print('experiment check-driver: --wait must be >= 0 s', file=sys.stderr)
+        return 2
     namespace = args.namespace if args.namespace.startswith('/') else '/' + args.namespace
-    checks = check(observe(namespace, args.duration))
+    checks = check(observe(namespace, args.duration, args.wait))
     if args.json:
         print(json.dumps({'namespace': namespace, 'ok': all(c.ok for c in checks),
                           'checks': [c.__dict__ for c in checks]}))

@@ -175,6 +175,9 @@ def _add_check_driver(sub) -> None:
                        'frames, stamps, step pairing and the answers against the contract.')
     p.add_argument('--namespace', required=True, help="the robot's namespace, e.g. /sbot_3")
     p.add_argument('--duration', type=float, default=5.0, help='seconds to listen (default 5)')
+    p.add_argument('--wait', type=float, default=10.0,
+                   help="seconds to wait for the driver's first message before the listening "
+                   'window opens (default 10)')
     p.add_argument('--json', action='store_true', help='one JSON object')
     p.set_defaults(func=lambda a: __import__('experiment_manager.check_driver_cmd',
                                              fromlist=['main']).main(a))

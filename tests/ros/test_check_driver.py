@@ -17,10 +17,11 @@ pytestmark = pytest.mark.ros
 HELPERS = Path(__file__).resolve().parents[1] / 'helpers'
 
 
-def _check(namespace: str, seconds: float = 3.0) -> tuple[int, dict]:
+def _check(namespace: str, seconds: float = 3.0, wait: float = 60.0) -> tuple[int, dict]:
     out = subprocess.run([executable('experiment_manager', 'experiment'), 'check-driver',
-                          '--namespace', namespace, '--duration', str(seconds), '--json'],
-                         capture_output=True, text=True, timeout=60)
+                          '--namespace', namespace, '--duration', str(seconds), '--wait',
+                          str(wait), '--json'],
+                         capture_output=True, text=True, timeout=120)
     return out.returncode, json.loads(out.stdout)
 
 
@@ -37,6 +38,32 @@ def test_the_sim_with_a_controller_keeps_the_contract(ros_domain, tmp_path):
     assert code == 0 and result['ok'], result
     answers = next(c for c in result['checks'] if c['name'] == 'controller answers')
     assert 'not checked' not in answers['detail']
+
+
+def test_the_check_waits_for_a_driver_that_starts_after_it(ros_domain, tmp_path):
+    """The listening window opens at the driver's first message, not when the check starts: a
+    check started before its driver (or before discovery found it) measures the driver."""
+    command = [executable('experiment_manager', 'experiment'), 'check-driver', '--namespace',
+               '/sbot_0', '--duration', '3', '--wait', '60', '--json']
+    check = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
+    sim = start([executable('sbot_sim', 'sim'), '--ros-args', '-p', 'robot_count:=1',
+                 '-p', 'lockstep:=false'], log_path=tmp_path / 'sim.log')
+    try:
+        out, _ = check.communicate(timeout=90)
+    finally:
+        if check.poll() is None:
+            check.kill()
+        stop(sim)
+    result = json.loads(out)
+    assert check.returncode == 0 and result['ok'], result
+
+
+def test_no_driver_fails_the_rates_once_the_wait_is_over(ros_domain):
+    code, result = _check('/sbot_9', 1.0, wait=1.0)
+    assert code == 1
+    failed = {c['name']: c['detail'] for c in result['checks'] if not c['ok']}
+    assert set(failed) == {'camera_scan rate', 'proximity rate'}, failed
+    assert '0 messages' in failed['camera_scan rate']
 
 
 def test_a_driver_that_breaks_the_contract_gets_each_fault_named(ros_domain, tmp_path):

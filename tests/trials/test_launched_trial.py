@@ -98,8 +98,8 @@ def test_launched_controllers_beside_the_launched_sim_keep_the_driver_contract(
                            spin=lambda t: rclpy.spin_once(probe, timeout_sec=t))
         assert started, 'the launched sim never published /sbot_1/camera_scan'
         out = subprocess.run([executable('experiment_manager', 'experiment'), 'check-driver',
-                              '--namespace', '/sbot_1', '--duration', '3', '--json'],
-                             capture_output=True, text=True, timeout=90)
+                              '--namespace', '/sbot_1', '--duration', '3', '--wait', '60',
+                              '--json'], capture_output=True, text=True, timeout=120)
     finally:
         probe.destroy_node()
         rclpy.shutdown()

@@ -26,25 +26,31 @@ TRIAL = ('trial', '--robots', '2', '--seed', '3', '--duration', '25', '--free-ru
 
 
 def _trial_with_an_intruder(tmp_path, *options) -> tuple[int, dict, str]:
-    """Run a trial, inject commands for robot 0 from a foreign node once it steps; the exit
-    code, the JSON result and stderr."""
+    """Run a trial, inject commands for robot 0 from a foreign node from the time it steps
+    until it ends; the exit code, the JSON result and stderr. The injector keeps at it as a
+    hostile process would: one that lives less than discovery takes (seconds on a loaded
+    host) can go unseen by the graph, and no watch of the graph can name it."""
     bag = tmp_path / 'bag'
     proc = experiment(*TRIAL, '--bag', str(bag), *options)
     children = []
+    injector = None
     try:
         wait_for_stepping(tmp_path / 'bag_logs', proc, settle_s=0.0)
         children = psutil.Process(proc.pid).children(recursive=True)
         (sim,) = [p for p in children if 'sbot_sim' in command_line(p)]
         # Everything a same-host process needs to join: the sim's own environment.
-        injector = subprocess.run([sys.executable, str(INJECTOR), '3.0'], env=sim.environ(),
-                                  capture_output=True, text=True, timeout=60)
-        assert injector.returncode == 0, injector.stderr
+        injector = subprocess.Popen([sys.executable, str(INJECTOR), '120'], env=sim.environ(),
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         out, err = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.communicate(timeout=30)
+        if injector is not None:
+            injector.terminate()
+            _, injector_err = injector.communicate(timeout=30)
         kill_all(children)
+    assert injector is not None and 'Traceback' not in injector_err, injector_err
     return proc.returncode, json.loads(out.strip().splitlines()[-1]), err
 
 
