@@ -22,6 +22,7 @@ import time
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'src'))
 
+import dask  # noqa: E402
 from distributed import as_completed, Client, LocalCluster  # noqa: E402
 from sbot_core.experiments.sweep import run_trial  # noqa: E402
 from sbot_core.experiments.trial_spec import TrialSpec  # noqa: E402
@@ -79,8 +80,10 @@ def plain_parallelism(specs: list) -> float:
 
 
 def run(specs: list, workers: int) -> tuple[float, dict]:
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+    # As `experiment sweep` runs its local cluster: no dashboard, no worker profiler.
+    with dask.config.set({'distributed.worker.profile.enabled': False}), \
+            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                         dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         client.wait_for_workers(workers)
         # Warm each worker up (imports, pybullet) outside the timed part.

@@ -24,8 +24,8 @@ import time
 
 from experiment_manager.sweep_ros import run_ros_trial_row
 from sbot_core.experiments.sweep import (
-    bag_root, default_results_path, error_row, load_sweep, read_results, ResultsFile, run_trial,
-    STATUS_OK, SweepError)
+    backup_path, bag_root, default_results_path, error_row, load_sweep, read_results,
+    ResultsFile, run_trial, STATUS_OK, SweepError)
 
 
 def _log(message: str) -> None:
@@ -41,6 +41,7 @@ def _duration(seconds: float) -> str:
 
 def _client(args, todo: int):
     """A dask Client: connected to --scheduler, or owning a new LocalCluster."""
+    import dask
     from distributed import Client, LocalCluster
     if args.scheduler:
         client = Client(args.scheduler, timeout='30s')
@@ -49,9 +50,14 @@ def _client(args, todo: int):
     workers = max(1, min(workers, todo))
     if args.threads < 1:
         raise SweepError('--threads must be >= 1')
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=args.threads, processes=True,
-                           memory_limit=args.memory_limit, dashboard_address=None,
-                           silence_logs=logging.ERROR)
+    # No dashboard, so no one reads the workers' statistical profiler: off. On, it samples the
+    # running task every 10 ms and keeps a profile per second for the last 1000 s
+    # (distributed.admin.low-level-log-length), which shows as a worker growing by about
+    # 0.4 MiB per ROS-graph trial for the first thousand seconds (docs/reliability.md, soak).
+    with dask.config.set({'distributed.worker.profile.enabled': False}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=args.threads,
+                               processes=True, memory_limit=args.memory_limit,
+                               dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster, (f'local cluster of {workers} worker process'
                                       f'{"es" if workers > 1 else ""} x {args.threads} '
                                       f'thread{"s" if args.threads > 1 else ""}')
@@ -102,6 +108,10 @@ def main(args: argparse.Namespace) -> int:
     try:
         if results.repaired:
             _log(f'{results_path}: dropped a last row cut by an interrupted write')
+        if results.upgraded:
+            _log(f'{results_path}: written by an older version; rewritten with the columns '
+                 f'this one writes (the new ones empty), the old file kept as '
+                 f'{backup_path(results_path)}')
         done = results.finished_ids(include_errors=not args.retry_errors)
         todo = [t for t in trials if t.trial_id not in done]
         _log(f'{config.name}: {len(trials)} trials, {len(trials) - len(todo)} already in '

@@ -24,6 +24,8 @@ def run_ros_trial_row(spec_dict: dict, bags: str) -> dict:
         result = run_ros_trial(spec, bag)
         row['bag'] = str(bag)
         row['command_faults'] = int(result.faults)
+        # publishers of the robots' commands other than their controllers (the trial went on)
+        row['intruders'] = len(result.intruders)
         return finished_row(row, result.score, started)
     except Exception as exc:  # recorded, never raised: one bad trial must not stop a sweep
         return error_row(spec_dict, 'ros', exc, time.perf_counter() - started)

@@ -10,9 +10,11 @@ import psutil
 import pytest
 
 from experiment_manager.graph import run_ros_trial, TrialGraph
+from experiment_manager.sweep_ros import run_ros_trial_row
 from sbot_core.bags.series import read_swarm_states
 from sbot_core.experiments.bag_scoring import score_bag
 from sbot_core.experiments.headless import run_headless
+from sbot_core.experiments.sweep import read_results, ResultsFile
 from sbot_core.experiments.trial_spec import TrialSpec
 
 from helpers.trial_process import command_line, experiment, wait_for_stepping
@@ -46,6 +48,19 @@ def _assert_bag_equals_headless(bag, spec: TrialSpec) -> None:
     np.testing.assert_array_equal(series.yaws, poses[:, :, 2])
     np.testing.assert_array_equal(series.colours, colours)
     assert score_bag(bag) == headless.score
+
+
+def test_a_ros_sweep_row_has_the_score_the_bag_and_who_commanded(tmp_path):
+    """What `experiment sweep --ros` writes for one trial: the headless score, the bag, the
+    command faults and the intruders (none here), read back from a results file."""
+    spec = TrialSpec(strategy='moving', robots=2, prey_distance=1.8, duration=3.0, seed=4)
+    row = run_ros_trial_row(spec.to_dict(), str(tmp_path / 'bags'))
+    assert row['status'] == 'ok', row['error']
+    with ResultsFile(tmp_path / 'r.csv') as results:
+        results.append(row)
+    (read,) = read_results(tmp_path / 'r.csv')
+    assert (read['mode'], read['command_faults'], read['intruders']) == ('ros', 0, 0)
+    assert score_bag(read['bag']).chains == read['chains'] == run_headless(spec).score.chains
 
 
 def test_ros_graph_trial_equals_headless_step_for_step(tmp_path):

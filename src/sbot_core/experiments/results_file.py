@@ -27,12 +27,12 @@ SCORE_FIELDS = ('success', 'completion_time', 'chains', 'max_distance', 'steps',
 ORPHAN_FIELDS = ('longest_orphan_run', 'orphans_final')
 #: Bookkeeping columns first, then the spec, the score, and what only ROS-graph trials have.
 COLUMNS = (('trial_id', 'status', 'error', 'mode', 'wall_time', 'finished_at', 'host')
-           + SPEC_FIELDS + SCORE_FIELDS + ORPHAN_FIELDS + ('bag', 'command_faults'))
+           + SPEC_FIELDS + SCORE_FIELDS + ORPHAN_FIELDS + ('bag', 'command_faults', 'intruders'))
 STATUS_OK = 'ok'
 STATUS_ERROR = 'error'
 MODES = ('headless', 'ros')
 _FLOAT_COLUMNS = {'wall_time', 'completion_time', 'max_distance', 't_exp', 'longest_orphan_run'}
-_INT_COLUMNS = {'chains', 'steps', 'command_faults', 'orphans_final'}
+_INT_COLUMNS = {'chains', 'steps', 'command_faults', 'orphans_final', 'intruders'}
 _BOOL_COLUMNS = {'success'}
 
 
@@ -108,6 +108,35 @@ def read_results(path) -> list[dict]:
             and None not in raw]
 
 
+def _older_columns(header: tuple, columns: tuple) -> bool:
+    """Whether `header` is what an older version wrote: today's columns in today's order, some
+    of the newer ones missing (columns are only ever added)."""
+    return set(header) < set(columns) and \
+        [c for c in columns if c in header] == list(header)
+
+
+def backup_path(path: Path) -> Path:
+    """Where an upgraded results file keeps its content as it was (see _upgrade)."""
+    return path.with_name(path.name + '.before-upgrade')
+
+
+def _upgrade(path: Path, handle, text: str, writer: csv.DictWriter) -> None:
+    """Rewrite a locked results file under today's header, its rows kept as they are. The old
+    content goes to backup_path first, so a kill in the middle of the rewrite loses nothing."""
+    rows = list(csv.DictReader(io.StringIO(text)))
+    backup = backup_path(path)
+    with open(backup, 'w', encoding='utf-8', newline='') as copy:
+        copy.write(text)
+        copy.flush()
+        os.fsync(copy.fileno())
+    handle.seek(0)
+    handle.truncate()
+    writer.writeheader()
+    writer.writerows({c: raw.get(c) or '' for c in writer.fieldnames} for raw in rows)
+    handle.flush()
+    os.fsync(handle.fileno())
+
+
 class ResultsFile:
     """The results CSV of one sweep, opened for appending by one process at a time.
 
@@ -121,6 +150,9 @@ class ResultsFile:
         self.columns = tuple(columns)
         self.rows: list[dict] = []
         self.repaired = False
+        #: the file was written by an older version with fewer columns and was rewritten
+        #: with today's (the new columns empty in its rows)
+        self.upgraded = False
         self._file: io.TextIOBase | None = None
         self._writer: csv.DictWriter | None = None
 
@@ -146,12 +178,15 @@ class ResultsFile:
             writer = csv.DictWriter(handle, fieldnames=self.columns, extrasaction='ignore',
                                     lineterminator='\n')
             if text.strip():
-                header = next(csv.reader(io.StringIO(text)))
-                if tuple(header) != self.columns:
-                    raise SweepError(
-                        f'{self.path}: written with other columns than this version of the '
-                        'sweep writes; continue it with its own version or choose another '
-                        '--results')
+                header = tuple(next(csv.reader(io.StringIO(text))))
+                if header != self.columns:
+                    if not _older_columns(header, self.columns):
+                        raise SweepError(
+                            f'{self.path}: written with other columns than this version of '
+                            'the sweep writes; continue it with its own version or choose '
+                            'another --results')
+                    _upgrade(self.path, handle, text, writer)
+                    self.upgraded = True
                 self.rows = read_results(self.path)
             else:
                 handle.seek(0)

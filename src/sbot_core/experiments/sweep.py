@@ -47,7 +47,7 @@ import yaml
 
 from sbot_core.experiments.inspection import orphan_audit
 from sbot_core.experiments.results_file import (  # noqa: F401 (re-exported)
-    _SPEC_TYPES, COLUMNS, latest_rows, MODES, ORPHAN_FIELDS, parse_row, read_results,
+    backup_path, COLUMNS, latest_rows, MODES, ORPHAN_FIELDS, parse_row, read_results,
     ResultsFile, SCORE_FIELDS, SPEC_FIELDS, STATUS_ERROR, STATUS_OK, SweepError)
 from sbot_core.experiments.trial_spec import SpecError, TrialSpec
 

@@ -13,8 +13,8 @@ import time
 import pytest
 
 from sbot_core.experiments.sweep import (
-    COLUMNS, latest_rows, load_sweep, read_results, ResultsFile, run_trial, STATUS_ERROR,
-    STATUS_OK, sweep_from_dict, SweepError, trial_id)
+    backup_path, COLUMNS, latest_rows, load_sweep, read_results, ResultsFile, run_trial,
+    STATUS_ERROR, STATUS_OK, sweep_from_dict, SweepError, trial_id)
 from sbot_core.experiments.headless import run_headless
 from sbot_core.experiments.trial_spec import TrialSpec
 
@@ -152,6 +152,30 @@ def test_results_file_appends_resumes_and_repairs_a_cut_last_row(tmp_path):
     other.write_text('trial_id,status,x\n')
     with pytest.raises(SweepError, match='other columns'):
         ResultsFile(other).open()
+
+
+def test_a_results_file_of_an_older_version_is_upgraded_and_nothing_is_lost(tmp_path):
+    """A sweep of today's version resumes a results file that an older one wrote with fewer
+    columns: rewritten under today's header, the rows as they were, the old file kept."""
+    path = tmp_path / 'r.csv'
+    rows = [run_trial(TrialSpec(robots=5, duration=1.0, seed=s).to_dict()) for s in (1, 2)]
+    older = [c for c in COLUMNS if c != 'intruders']
+    with ResultsFile(path, columns=older) as results:
+        for row in rows:
+            results.append(row)
+    before = path.read_text()
+    with ResultsFile(path) as results:
+        assert results.upgraded
+        assert results.finished_ids() == {r['trial_id'] for r in rows}
+        results.append(run_trial(TrialSpec(robots=5, duration=1.0, seed=3).to_dict()))
+    assert backup_path(path).read_text() == before
+    assert path.read_text().splitlines()[0] == ','.join(COLUMNS)
+    typed = read_results(path)
+    assert [r['seed'] for r in typed] == [1, 2, 3]
+    assert [r['intruders'] for r in typed] == [None, None, None]     # headless: no graph
+    assert [r['chains'] for r in typed[:2]] == [r['chains'] for r in rows]
+    with ResultsFile(path) as results:               # today's file: left as it is
+        assert not results.upgraded
 
 
 def test_latest_rows_prefers_the_successful_attempt():
