@@ -52,8 +52,8 @@ def build(args: argparse.Namespace) -> tuple[str, list[Path]]:
             figures_dir.mkdir(parents=True, exist_ok=True)
             figures += heatmaps.draw_all(cells, figures_dir)
     template = Path(args.template).read_text(encoding='utf-8')
-    names = [_relative(f, out.parent) for f in sorted(figures)] if figures else \
-        [_relative(f, out.parent) for f in sorted(figures_dir.glob('*.png'))]
+    # The figures on disk, whether drawn now or (with --no-figures) by an earlier run.
+    names = [_relative(f, out.parent) for f in sorted(figures_dir.glob('*.png'))]
     return render(template, all_cells, progress, names), figures
 
 

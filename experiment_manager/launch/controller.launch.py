@@ -7,22 +7,9 @@ processes.py): the trial's controller parameters, its own seed, in the driver's 
 Check the driver first with `experiment check-driver --namespace /sbot_3`.
 """
 
-from experiment_manager.graph import launch_table
-from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
-from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+from experiment_manager.graph.launch_table import (
+    CONTROLLER_ARGUMENTS, launch_description, controller_processes)
 
 
-def _nodes(context) -> list:
-    values = {a.name: LaunchConfiguration(a.name).perform(context)
-              for a in launch_table.CONTROLLER_ARGUMENTS}
-    return [Node(**launch_table.node_arguments(p))
-            for p in launch_table.controller_processes(values)]
-
-
-def generate_launch_description() -> LaunchDescription:
-    return LaunchDescription([
-        *(DeclareLaunchArgument(a.name, default_value=a.default, description=a.description)
-          for a in launch_table.CONTROLLER_ARGUMENTS),
-        OpaqueFunction(function=_nodes)])
+def generate_launch_description():
+    return launch_description(CONTROLLER_ARGUMENTS, controller_processes)

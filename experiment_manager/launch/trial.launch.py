@@ -10,22 +10,9 @@ every controller are connected, and idles after `duration`; Ctrl-C closes the ba
 with `experiment score BAG`.
 """
 
-from experiment_manager.graph import launch_table
-from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
-from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+from experiment_manager.graph.launch_table import (
+    TRIAL_ARGUMENTS, launch_description, trial_processes)
 
 
-def _nodes(context) -> list:
-    values = {a.name: LaunchConfiguration(a.name).perform(context)
-              for a in launch_table.TRIAL_ARGUMENTS}
-    return [Node(**launch_table.node_arguments(p))
-            for p in launch_table.trial_processes(values)]
-
-
-def generate_launch_description() -> LaunchDescription:
-    return LaunchDescription([
-        *(DeclareLaunchArgument(a.name, default_value=a.default, description=a.description)
-          for a in launch_table.TRIAL_ARGUMENTS),
-        OpaqueFunction(function=_nodes)])
+def generate_launch_description():
+    return launch_description(TRIAL_ARGUMENTS, trial_processes)

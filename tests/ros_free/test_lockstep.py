@@ -107,11 +107,17 @@ def test_a_robot_that_misses_the_timeout_is_faulted_and_then_not_waited_for():
     assert s.outcome.newly_silent == [] and s.outcome.answering_again == []
 
 
-def test_a_silent_robot_that_answers_in_time_is_back_at_once():
+def _robot_1_silent_at(step: int) -> tuple[FakeClock, object]:
+    """Two robots; robot 1 does not answer `step` and is silent from then on."""
     clock = FakeClock()
     rules = lockstep(2, clock)
-    Step(rules, clock, 3, {0: [(0, 3)]})
-    assert rules.silent == {1: 3}
+    Step(rules, clock, step, {0: [(0, step)]})
+    assert rules.silent == {1: step}
+    return clock, rules
+
+
+def test_a_silent_robot_that_answers_in_time_is_back_at_once():
+    clock, rules = _robot_1_silent_at(3)
     s = Step(rules, clock, 4, {0: [(0, 4), (1, 4)]})
     assert s.outcome.faults == [False, False]
     assert s.outcome.answering_again == [1]
@@ -119,10 +125,7 @@ def test_a_silent_robot_that_answers_in_time_is_back_at_once():
 
 
 def test_a_late_answer_counts_as_alive_and_the_robot_is_waited_for_again():
-    clock = FakeClock()
-    rules = lockstep(2, clock)
-    Step(rules, clock, 5, {0: [(0, 5)]})
-    assert rules.silent == {1: 5}
+    clock, rules = _robot_1_silent_at(5)
     # Step 6: robot 1 answers step 5, the one it missed, too late for step 6.
     s = Step(rules, clock, 6, {0: [(0, 6), (1, 5)]})
     assert s.outcome.faults == [False, True]
@@ -133,9 +136,7 @@ def test_a_late_answer_counts_as_alive_and_the_robot_is_waited_for_again():
 
 
 def test_an_answer_older_than_the_missed_step_does_not_end_a_silence():
-    clock = FakeClock()
-    rules = lockstep(2, clock)
-    Step(rules, clock, 5, {0: [(0, 5)]})
+    clock, rules = _robot_1_silent_at(5)
     s = Step(rules, clock, 6, {0: [(0, 6), (1, 4)]})
     assert s.outcome.answering_again == [] and rules.silent == {1: 5}
 

@@ -7,12 +7,13 @@ names (the keys of a --config file), read by the same function (trial_cmd.spec_f
 a launched trial is the trial `experiment trial` runs with the same values; only the sim's
 start differs, since no manager calls /sim/start (TrialGraph, managed=False).
 
-Nothing here imports launch or ROS: the launch files stay a few lines, and this is tested
-without them (tests/ros_free/test_launch_files.py).
+Nothing here imports launch or ROS but `launch_description`, which builds a launch file's
+description and imports launch when called: the launch files stay a few lines, and the rest
+is tested without them (tests/ros_free/test_launch_files.py).
 """
 
 import argparse
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 import os
 from pathlib import Path
@@ -162,3 +163,23 @@ def node_arguments(process: ProcessSpec) -> dict:
     if process.prefix:
         node['prefix'] = ' '.join(map(str, process.prefix))
     return node
+
+
+def launch_description(arguments: list[LaunchArgument],
+                       processes: Callable[[Mapping[str, str]], list[ProcessSpec]]):
+    """The LaunchDescription of one launch file: `arguments` declared, and at launch time
+    one launch_ros Node per process that `processes` gives for their values. launch is
+    imported here, so the rest of this module needs none of it."""
+    from launch import LaunchDescription
+    from launch.actions import DeclareLaunchArgument, OpaqueFunction
+    from launch.substitutions import LaunchConfiguration
+    from launch_ros.actions import Node
+
+    def nodes(context) -> list:
+        values = {a.name: LaunchConfiguration(a.name).perform(context) for a in arguments}
+        return [Node(**node_arguments(p)) for p in processes(values)]
+
+    return LaunchDescription([
+        *(DeclareLaunchArgument(a.name, default_value=a.default, description=a.description)
+          for a in arguments),
+        OpaqueFunction(function=nodes)])
