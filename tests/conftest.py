@@ -7,6 +7,7 @@ other or anything else (docs/design.md#discovery).
 
 import os
 from pathlib import Path
+import signal
 import sys
 
 import pytest
@@ -21,6 +22,12 @@ os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 
 from experiment_manager.ros_domain import lease_domain  # noqa: E402
 from experiment_manager.shm_cleanup import remove_zombie_segments  # noqa: E402
+
+# A suite started from a background job (`cmd &` in a script, nohup) inherits SIGINT ignored,
+# and so would every process it starts; the tests of Ctrl-C need it as a terminal gives it.
+# (That an ignored SIGINT stays ignored is itself tested, by setting it so.)
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 remove_zombie_segments()   # what killed Fast DDS processes left could hang this run's nodes
 
