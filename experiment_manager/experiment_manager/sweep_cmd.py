@@ -50,10 +50,10 @@ def _client(args, todo: int):
     workers = max(1, min(workers, todo))
     if args.threads < 1:
         raise SweepError('--threads must be >= 1')
-    # No dashboard, so no one reads the workers' statistical profiler: off. On, it samples the
-    # running task every 10 ms and keeps a profile per second for the last 1000 s
-    # (distributed.admin.low-level-log-length), which shows as a worker growing by about
-    # 0.4 MiB per ROS-graph trial for the first thousand seconds (docs/reliability.md, soak).
+    # Nothing reads the workers' statistical profiles here (no dashboard, no client.profile()),
+    # so the profiler is off. On, it samples the running task every 10 ms and keeps a profile
+    # per second for the last 1000 s (distributed.admin.low-level-log-length): a worker grew
+    # by about 0.4 MiB per ROS-graph trial for its first thousand seconds (docs/reliability.md).
     with dask.config.set({'distributed.worker.profile.enabled': False}):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=args.threads,
                                processes=True, memory_limit=args.memory_limit,
