@@ -33,7 +33,7 @@ def _trial_with_an_intruder(tmp_path, *options) -> tuple[int, dict, str]:
     bag = tmp_path / 'bag'
     proc = experiment(*TRIAL, '--bag', str(bag), *options)
     children = []
-    injector = None
+    injector, injector_err = None, ''
     try:
         wait_for_stepping(tmp_path / 'bag_logs', proc, settle_s=0.0)
         children = psutil.Process(proc.pid).children(recursive=True)
@@ -50,7 +50,8 @@ def _trial_with_an_intruder(tmp_path, *options) -> tuple[int, dict, str]:
             injector.terminate()
             _, injector_err = injector.communicate(timeout=30)
         kill_all(children)
-    assert injector is not None and 'Traceback' not in injector_err, injector_err
+    assert injector is not None
+    assert injector.returncode == 0, injector_err    # it ran, and stopped cleanly
     return proc.returncode, json.loads(out.strip().splitlines()[-1]), err
 
 
