@@ -10,6 +10,7 @@
 """
 
 import argparse
+import os
 import signal
 import sys
 
@@ -231,6 +232,11 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print('experiment: interrupted', file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader left (`experiment inspect BAG --events | head`): what it read was
+        # written; stdout goes to /dev/null so that the interpreter's final flush is quiet.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141      # 128 + SIGPIPE, what a shell reports for a killed writer
 
 
 if __name__ == '__main__':

@@ -1,6 +1,7 @@
 """`experiment inspect BAG`: the timeline summary, events, JSON and picture of a bag."""
 
 import json
+import subprocess
 
 from experiment_manager.cli import main as experiment
 from sbot_core.bags.recorder import BagRecorder
@@ -8,6 +9,7 @@ from sbot_core.bags.series import read_timeline
 from sbot_core.colours import BLUE, GREEN, WHITE
 
 from commands.test_animate import STEPS, T, write_bag
+from helpers.ros_process import executable
 
 
 def write_bag_with_conditions(path):
@@ -67,3 +69,16 @@ def test_inspect_a_bag_without_statuses_and_a_missing_bag(tmp_path, capsys):
     assert 'no /status recorded' in out and 'joins 2' in out
     assert experiment(['inspect', str(tmp_path / 'missing')]) == 2
     assert 'missing' in capsys.readouterr().err
+
+
+def test_inspect_into_a_closed_pipe_exits_quietly(tmp_path):
+    """`experiment inspect BAG --events | head`: the reader leaves before the report is out.
+    The command stops with 141 (SIGPIPE's status) and no traceback."""
+    bag = write_bag_with_conditions(tmp_path / 'b')
+    proc = subprocess.Popen([executable('experiment_manager', 'experiment'), 'inspect',
+                             str(bag), '--events'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()            # before the command has imported anything: nobody reads
+    err = proc.stderr.read()
+    assert proc.wait(timeout=120) == 141
+    assert 'Traceback' not in err and 'BrokenPipeError' not in err

@@ -14,6 +14,7 @@ from sbot_core import colours as C
 from sbot_core.controller.transitions import ControllerState
 from sbot_core.experiments.headless import run_headless, timeline
 from sbot_core.experiments.inspection import inspect
+from sbot_core.experiments.lone_chain import lone_chain_sweep
 from sbot_core.controller.params import ControllerParams
 from sbot_core.experiments.scenario import chain, Placed, Scene
 from sbot_core.controller.states import Condition, State
@@ -47,6 +48,28 @@ def test_three_member_moving_chain_circles_the_nest_within_five_minutes_and_stay
     assert turned.min() <= -2.0 * math.pi          # a whole turn, clockwise
     assert ins.structure.in_chain.all()             # every member joined to the nest, always
     assert (ins.structure.chains == 1).all() and not ins.fragments
+
+
+def test_a_moving_tail_that_never_stops_leaves_a_chain_of_three_intact():
+    """The moving strategy as printed: with no explorer to stop it, the tail circles its
+    predecessor (move perpendicular at g_mp = 0.7 of v_max, eq. 3.10), and adjust angle
+    (eq. 3.6) turns the members behind it. A chain of three keeps up, turning about the nest
+    whole turns (docs/results.md, "a moving chain folds")."""
+    three = lone_chain_sweep(3, 200.0)
+    assert three.stayed_intact and three.base_turn > 360.0 and three.max_bend < 45.0
+
+
+@pytest.mark.parametrize('members', [4, 5, 6])
+def test_a_moving_tail_that_never_stops_folds_a_chain_of_four_or_more(members):
+    """... but from four members on, the tail outruns adjust angle, whose pull grows only with
+    the bend at a member: the chain bends ever more and folds within about 100 s. At half the
+    tail's speed the same chain keeps up, so the fold is the ratio of the two speeds, not a
+    broken link. This is why moving chains of four or more sweep only while explorers stop
+    their tail now and then (docs/results.md)."""
+    free = lone_chain_sweep(members, 200.0)
+    assert not free.stayed_intact and free.intact < 150.0 and free.max_bend > 80.0
+    slower = lone_chain_sweep(members, 200.0, g_mp_moving=0.35)
+    assert slower.stayed_intact and slower.base_turn > 90.0 and slower.max_bend < 45.0
 
 
 @pytest.mark.parametrize('strategy', ['static', 'aligning'])
