@@ -4,10 +4,12 @@
     source scripts/env.sh
     python tools/lone_chain_sweep.py                       # n = 2..8, the source's g_mp = 0.7
     python tools/lone_chain_sweep.py --members 4 5 6 --g-mp 0.7 0.35 --seconds 600
+    python tools/lone_chain_sweep.py --no-noise             # exact camera and proximity
 
 A straight chain is placed by hand with no explorer, so its tail moves all the time
-(sbot_core/experiments/lone_chain.py). Other --g-mp values than 0.7 are a diagnosis of what the
-tail's speed does, not a setting of any trial. docs/results.md quotes the table it prints.
+(sbot_core/experiments/lone_chain.py). Other --g-mp values than 0.7, and --no-noise, are a
+diagnosis (what the tail's speed and the sensor noise do), not a setting of any trial.
+docs/results.md quotes the table it prints.
 """
 
 import argparse
@@ -24,6 +26,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="the tail's move perpendicular gain (default the source's 0.7)")
     parser.add_argument('--seconds', type=float, default=300.0,
                         help='simulated time per chain [s] (default 300)')
+    parser.add_argument('--no-noise', action='store_true',
+                        help='exact camera and proximity readings (a diagnosis)')
     args = parser.parse_args(argv)
     if min(args.members) < 1 or args.seconds <= 0.0:
         parser.error('--members must be at least 1 and --seconds positive')
@@ -31,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
           f'{"max bend":>9}')
     for g_mp in args.g_mp:
         for n in args.members:
-            s = lone_chain_sweep(n, args.seconds, g_mp_moving=g_mp)
+            s = lone_chain_sweep(n, args.seconds, g_mp_moving=g_mp, noise=not args.no_noise)
             intact = f'{s.intact:.0f}' + ('+' if s.stayed_intact else '')
             print(f'{g_mp:5.2f} {n:7d} {intact:>10} {s.base_turn:9.0f}° {s.tail_turn:9.0f}° '
                   f'{s.max_bend:8.0f}°', flush=True)

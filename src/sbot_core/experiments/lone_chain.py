@@ -16,6 +16,7 @@ import numpy as np
 from sbot_core.controller.params import ControllerParams
 from sbot_core.experiments.inspection import chain_structure
 from sbot_core.experiments.scenario import chain, Scene
+from sbot_core.world.params import CameraNoise, ProximityModel, WorldParams
 
 
 @dataclass(frozen=True)
@@ -46,13 +47,18 @@ def _bends(points: np.ndarray) -> np.ndarray:
 
 
 def lone_chain_sweep(members: int, seconds: float = 300.0, g_mp_moving: float | None = None,
-                     seed: int = 1) -> LoneChainSweep:
+                     seed: int = 1, noise: bool = True) -> LoneChainSweep:
     """Run a straight moving chain of `members` along +x for `seconds` [s]. `g_mp_moving` other
-    than the source's 0.7 is for diagnosis only (what the tail's speed does), never a trial's."""
+    than the source's 0.7 is for diagnosis only (what the tail's speed does), never a trial's;
+    so is `noise=False` (exact camera and proximity readings)."""
     params = ControllerParams(strategy='moving', p_expl_to_chain=0.0, p_chain_to_expl=0.0)
     if g_mp_moving is not None:
         params = replace(params, g_mp_moving=g_mp_moving)
-    timeline = Scene(chain(members), params, seed=seed).run(seconds)
+    world = WorldParams()
+    if not noise:
+        world = replace(world, camera_noise=CameraNoise(0.0, 0.0),
+                        proximity=replace(ProximityModel(), noise_sigma=0.0))
+    timeline = Scene(chain(members, world=world), params, world=world, seed=seed).run(seconds)
     joined = chain_structure(timeline).in_chain.sum(axis=1) == members
     intact_steps = len(joined) if joined.all() else int(np.argmin(joined))
     positions = timeline.positions[:max(intact_steps, 1)]
