@@ -4,8 +4,9 @@ step, the chain graph with its fragments, branches and loops.
 A trial's record (a `Timeline`) comes from a bag (/sim/swarm_state and the robots' /status) or
 from a headless run. `inspect` turns it into events (joins, releases by condition, getting lost),
 fragments (groups of lit members that no path of the chain graph joins to the nest, followed
-from the step they appear to the step the last of them is gone) and per-step flags; the
-`experiment inspect` command prints and draws them.
+from the step they appear to the step the last of them is gone), cuts (the steps at which
+members are cut off from the nest, by what took a member out, or 'stretched' when no one left)
+and per-step flags; the `experiment inspect` command prints and draws them.
 
 The chain graph is the scorer's (scoring.py): an edge from X to Y when Y shows the successor
 of X's colour and Y's centre is within d_camera of X's surface. On top of it:
@@ -106,11 +107,28 @@ class Fragment:
 
 
 @dataclass(frozen=True)
+class Cut:
+    """A step at which members joined to the nest at the step before are cut off from it."""
+
+    step: int
+    members: tuple[str, ...]          # the robots cut off (still lit)
+    #: Why: the kinds of the releases (EVENT_KINDS of RELEASES, or 'unlit' without statuses)
+    #: that took a member out at the step before, or STRETCHED when none did: a link grew
+    #: beyond d_camera, or a member took another robot of its predecessor's colour as its own.
+    causes: tuple[str, ...]
+
+
+#: Cut.causes when no member left the chain: the chain came apart by its own motion.
+STRETCHED = 'stretched'
+
+
+@dataclass(frozen=True)
 class Inspection:
     timeline: Timeline
     structure: ChainStructure
     events: list[Event]
     fragments: list[Fragment]
+    cuts: list[Cut] = field(default_factory=list)
 
     def summary(self) -> dict:
         """Counts and durations, JSON-serialisable."""
@@ -129,6 +147,8 @@ class Inspection:
             'releases': releases if t.conditions is not None else {'unlit': kinds.get('unlit', 0)},
             'lost': self._entered_lost(),
             'fragments': len(self.fragments),
+            'cuts': self._cuts_by_cause(),
+            'members_cut': sum(len(c.members) for c in self.cuts),
             'fragment_durations': [round(d, 1) for d in durations],
             'longest_fragment': round(durations[0], 1) if durations else 0.0,
             'orphan_robot_seconds': round(float(self.structure.orphan.sum()) * t.t_control, 1),
@@ -142,6 +162,16 @@ class Inspection:
                 s.name.lower(): round(float(((t.states == s) & known).sum())
                                       / max(int(known.sum()), 1), 4) for s in State}
         return out
+
+    def _cuts_by_cause(self) -> dict[str, int]:
+        """How many cuts each cause made (a cut with two causes counts for both)."""
+        kinds = [EVENT_KINDS[c] for c in RELEASES] if self.timeline.conditions is not None \
+            else ['unlit']
+        counts = dict.fromkeys(kinds + [STRETCHED], 0)
+        for cut in self.cuts:
+            for cause in cut.causes:
+                counts[cause] = counts.get(cause, 0) + 1
+        return counts
 
     def _entered_lost(self) -> int:
         """How often a robot went from another state into a lost one (conditions 5, 6)."""
@@ -290,6 +320,30 @@ def fragments(timeline: Timeline, structure: ChainStructure,
                   key=lambda f: (f.first_step, f.members))
 
 
+def cuts(timeline: Timeline, structure: ChainStructure) -> list[Cut]:
+    """Every step at which lit members joined to the nest one step before are cut off, with
+    what took members out of the chain at the step before (whose colours show at this step)."""
+    cut = structure.in_chain[:-1] & structure.orphan[1:]          # (T - 1, N)
+    if timeline.conditions is not None:
+        leaving = np.isin(timeline.conditions, RELEASES)
+    else:
+        lit = np.isin(timeline.colours, colours.CHAIN_COLOURS)
+        leaving = np.zeros_like(lit)
+        leaving[:-1] = lit[:-1] & ~lit[1:]
+    found = []
+    for k in np.flatnonzero(cut.any(axis=1)).tolist():
+        left = np.flatnonzero(leaving[k]).tolist()
+        if timeline.conditions is not None:
+            causes = sorted({EVENT_KINDS[Condition(int(timeline.conditions[k, i]))]
+                             for i in left})
+        else:
+            causes = ['unlit'] if left else []
+        found.append(Cut(int(timeline.steps[k + 1]),
+                         tuple(timeline.names[i] for i in np.flatnonzero(cut[k]).tolist()),
+                         tuple(causes) or (STRETCHED,)))
+    return found
+
+
 def _groups(adjacency: np.ndarray, orphan: np.ndarray) -> list[set[int]]:
     """Connected groups of orphan robots (edges either way)."""
     linked = adjacency | adjacency.T
@@ -315,7 +369,7 @@ def inspect(timeline: Timeline, params: ScoringParams | None = None) -> Inspecti
         params = ScoringParams.from_mapping(timeline.spec)
     structure = chain_structure(timeline, params)
     return Inspection(timeline, structure, events(timeline),
-                      fragments(timeline, structure, params))
+                      fragments(timeline, structure, params), cuts(timeline, structure))
 
 
 def format_report(inspection: Inspection, with_events: bool = False,
@@ -347,6 +401,10 @@ def format_report(inspection: Inspection, with_events: bool = False,
                          f'largest {f.largest}  {", ".join(f.members)}')
     else:
         lines.append('fragments 0: every lit member was joined to the nest at every step')
+    if inspection.cuts:
+        causes = ', '.join(f'{k} {v}' for k, v in s['cuts'].items() if v)
+        lines.append(f'cuts from the nest {len(inspection.cuts)} ({causes}); members cut off '
+                     f'{s["members_cut"]}')
     lines.append(f'steps with a branch {100 * s["steps_with_branch"]:.1f} %, with a loop '
                  f'{100 * s["steps_with_loop"]:.1f} %; chains at the end {s["chains_final"]}')
     if with_events:

@@ -96,6 +96,11 @@ def read_results(path) -> list[dict]:
     except OSError as exc:
         raise SweepError(f'{path}: cannot read the results file: {exc.strerror or exc}') \
             from None
+    return parse_results(text, path)
+
+
+def parse_results(text: str, path) -> list[dict]:
+    """read_results of a results file's text already read (`path` names it in errors)."""
     if text and not text.endswith('\n'):
         text = text[:text.rfind('\n') + 1]
     reader = csv.DictReader(io.StringIO(text))
@@ -187,7 +192,9 @@ class ResultsFile:
                             'another --results')
                     _upgrade(self.path, handle, text, writer)
                     self.upgraded = True
-                self.rows = read_results(self.path)
+                    self.rows = read_results(self.path)     # as rewritten
+                else:
+                    self.rows = parse_results(text, self.path)
             else:
                 handle.seek(0)
                 handle.truncate()

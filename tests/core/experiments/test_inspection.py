@@ -49,6 +49,33 @@ def test_a_chain_cut_in_two_leaves_a_fragment_followed_until_it_is_gone():
     assert s['joins'] == 0 and s['releases'] == {'unlit': 3}   # no statuses: from colours
 
 
+def test_cuts_say_what_cut_members_off_the_nest():
+    # nest - B - G - R - B. Step 5: the GREEN leaves by condition 3 (its answer at step 4
+    # shows at step 5), cutting off R and the second B. A second chain nest - B - G: from
+    # step 8 its GREEN stands 0.7 m from its BLUE with no one leaving: stretched.
+    poses, cols, states, conditions = [], [], [], []
+    for k in range(10):
+        p = straight(4) + [(-0.52, 0.0), (-0.52 - (LINK if k < 8 else 0.7), 0.0)]
+        c = [B, G if k < 5 else W, R, B, B, G]
+        poses.append(p)
+        cols.append(c)
+        states.append([State.CHAIN_MEMBER_NOT_LAST] * 6)
+        conditions.append([Condition.NONE] * 6)
+        if k == 4:
+            conditions[-1][1] = Condition.MERGED
+    ins = inspect(timeline_from_arrays(range(10), poses, cols, states=states,
+                                       conditions=conditions))
+    assert [(c.step, c.members, c.causes) for c in ins.cuts] == [
+        (5, ('sbot_2', 'sbot_3'), ('merged',)), (8, ('sbot_5',), ('stretched',))]
+    s = ins.summary()
+    assert s['cuts'] == {'left': 0, 'merged': 1, 'link lost': 0, 'stretched': 1}
+    assert s['members_cut'] == 3
+    assert 'cuts from the nest 2 (merged 1, stretched 1); members cut off 3' in format_report(ins)
+    # Without statuses a member going dark is the cause.
+    plain = inspect(timeline_from_arrays(range(10), poses, cols))
+    assert [c.causes for c in plain.cuts] == [('unlit',), ('stretched',)]
+
+
 def test_branch_and_loop_flags():
     # A BLUE with two GREEN successors is a branch; B -> G -> R -> B close together a loop.
     branch = [(0.52, 0.0), (0.52 + LINK, 0.2), (0.52 + LINK, -0.2)]
