@@ -417,6 +417,14 @@ def format_report(inspection: Inspection, with_events: bool = False,
                          f'{colours.NAMES.get(e.colour_after, e.colour_after)}')
         if limit is not None and len(inspection.events) > limit:
             lines.append(f'  ... {len(inspection.events) - limit} more')
+        if inspection.cuts:
+            lines.append('cuts:')
+            shown_cuts = inspection.cuts if limit is None else inspection.cuts[:limit]
+            for c in shown_cuts:
+                lines.append(f'  {c.step * t.t_control:8.1f} s  {", ".join(c.causes)}: '
+                             f'{", ".join(c.members)} cut off')
+            if limit is not None and len(inspection.cuts) > limit:
+                lines.append(f'  ... {len(inspection.cuts) - limit} more')
     return '\n'.join(lines)
 
 

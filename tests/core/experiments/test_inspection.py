@@ -71,6 +71,9 @@ def test_cuts_say_what_cut_members_off_the_nest():
     assert s['cuts'] == {'left': 0, 'merged': 1, 'link lost': 0, 'stretched': 1}
     assert s['members_cut'] == 3
     assert 'cuts from the nest 2 (merged 1, stretched 1); members cut off 3' in format_report(ins)
+    listed = format_report(ins, with_events=True)
+    assert '0.5 s  merged: sbot_2, sbot_3 cut off' in listed
+    assert '0.8 s  stretched: sbot_5 cut off' in listed
     # Without statuses a member going dark is the cause.
     plain = inspect(timeline_from_arrays(range(10), poses, cols))
     assert [c.causes for c in plain.cuts] == [('unlit',), ('stretched',)]
