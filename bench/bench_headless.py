@@ -52,7 +52,9 @@ TARGET_RSS_MIB = 300.0   # [MiB] a headless trial (target 5)
 
 #: run_headless scores (TrialScore.to_json_dict() and a digest of the per-step series) for
 #: (robots, steps) with the spec above. Update them only when the simulation model changes on
-#: purpose (print new ones with --print-expected), never to make a benchmark pass.
+#: purpose (print new ones with --print-expected), never to make a benchmark pass. Last
+#: changed when condition 10 came to apply to members that see the prey: the 50- and 100-robot
+#: trials, which run on after their success, end otherwise (the same completion times).
 EXPECTED = {
     '10x10000': {
         'success': True,
@@ -70,28 +72,28 @@ EXPECTED = {
     '50x10000': {
         'success': True,
         'completion_time': 121.30000000000001,
-        'chains': 2,
-        'max_distance': 4.616419073685934,
+        'chains': 1,
+        'max_distance': 1.4660779015899181,
         'seed': 1,
         'strategy': 'moving',
         'has_prey': True,
         'robots': 50,
         't_exp': 1000.0,
         'steps': 10001,
-        'series_sha256': '9fdc0e5122731b8b467bc9922eb6c487d0103677966bc214d8d3a3aa8390132d',
+        'series_sha256': '82c3c3e3c241923614dc2d896245ffc07433b35606e086fb7aff4aab89acc9b7',
     },
     '100x10000': {
         'success': True,
         'completion_time': 336.3,
         'chains': 1,
-        'max_distance': 1.40759286874646,
+        'max_distance': 1.0167980113673631,
         'seed': 1,
         'strategy': 'moving',
         'has_prey': True,
         'robots': 100,
         't_exp': 1000.0,
         'steps': 10001,
-        'series_sha256': 'c8d76a1078fe6071cb3eb9bf46907da3e78e578e219701e80d4ef1df43c5a9e4',
+        'series_sha256': '604e8c6303894ffc167531405eac10a7ed258f7e43ed4da5e7f01d8c5bf165a6',
     },
     '10x100': {
         'success': False,

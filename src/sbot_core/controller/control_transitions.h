@@ -126,10 +126,10 @@ member_transition(const cstate *s, const perception *p, double u, const cparams 
             *condition = COND_LEFT;                                 /* condition 2 */
             return released;
         }
-        if ((double)unseen >= q->orphan_steps) {
-            *condition = COND_LINK_LOST;                     /* not in the source */
-            return released;
-        }
+    }
+    if ((double)unseen >= q->orphan_steps) {      /* not in the source; the prey or not */
+        *condition = COND_LINK_LOST;
+        return released;
     }
     cstate next = *s;
     next.state = member_sub_state(s->colour, p, condition);         /* conditions 7, 8 */

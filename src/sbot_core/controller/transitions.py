@@ -123,18 +123,19 @@ def _member_transition(state: ControllerState, perception: Perception, u: float,
                        params: ControllerParams) -> tuple[ControllerState, Condition]:
     released = ControllerState(State.BACKWARD_EXPLORER)
     unseen = 0 if linked_to_chain(state, perception) else state.unlinked_steps + 1
-    # A member that sees the prey never leaves: neither condition 2 nor condition 3 (it is
-    # the end of the path the swarm is looking for; docs/design.md#controller, source 3.4.1).
+    # A member that sees the prey leaves by neither condition 2 nor condition 3 (it is the
+    # end of the path the swarm is looking for; docs/design.md#controller, source 3.4.1).
     if not perception.sees(colours.PREY):
         if merge_releases(state, perception, params):
             return released, Condition.MERGED                           # condition 3
         if only_predecessor_seen(state, perception) and u < params.p_chain_to_expl:
             return released, Condition.LEFT                             # condition 2
-        if unseen >= params.orphan_steps:
-            # Not in the source: a member without a link to its predecessor for t_orphan is
-            # cut off from the nest for good, and a lit member there would only mislead
-            # explorers; it leaves as a released robot does (docs/design.md#deviations).
-            return released, Condition.LINK_LOST
+    if unseen >= params.orphan_steps:
+        # Not in the source: a member without a link to its predecessor for t_orphan is cut
+        # off from the nest for good, and a lit member there would only mislead explorers; it
+        # leaves as a released robot does, the prey in view or not: cut off, it is no path to
+        # the prey either (docs/design.md#deviations).
+        return released, Condition.LINK_LOST
     sub_state, condition = _member_sub_state(state.colour, perception)   # conditions 7, 8
     if sub_state is state.state:
         if unseen == state.unlinked_steps:

@@ -272,8 +272,8 @@ def test_member_that_has_lost_its_predecessor_for_t_orphan_leaves():
     """Not in the source (docs/design.md#deviations): t_orphan without a sighting of the
     predecessor
     colour, and the member leaves as a backward-explorer (condition 10). A sighting is at
-    least two bearings wide (one misread bearing can show any colour); a member that sees the
-    prey stays."""
+    least two bearings wide (one misread bearing can show any colour). Seeing the prey does not
+    keep it: cut off from the nest, it is no path to the prey."""
     par = params(t_orphan=0.5)                    # 5 steps
     assert par.orphan_steps == 5
     nothing, predecessor = perc(at(0, C.WHITE, 0.2)), perc(at(0, C.BLUE, 0.4, width=2))
@@ -284,8 +284,9 @@ def test_member_that_has_lost_its_predecessor_for_t_orphan_leaves():
         assert s.state == LAST and s.unlinked_steps == k and condition == Condition.NONE
     seen, _, _, _ = control_step(s, predecessor, 0.99, par)
     assert seen == member(C.GREEN, C.BLUE)
-    with_prey, _, _, _ = control_step(s, perc(at(0, C.PREY, 0.3)), 0.0, par)
-    assert with_prey.state == LAST and with_prey.unlinked_steps == 5
+    with_prey, _, colour, condition = control_step(s, perc(at(0, C.PREY, 0.3)), 0.99, par)
+    assert with_prey == ControllerState(BW) and colour == C.WHITE
+    assert condition == Condition.LINK_LOST
     s, _, colour, condition = control_step(s, glimpse, 0.99, par)
     assert s == ControllerState(BW) and colour == C.WHITE
     assert condition == Condition.LINK_LOST
@@ -302,7 +303,7 @@ def test_a_chain_folded_back_at_a_member_is_no_link(next_at, linked):
     assert linked_to_chain(s, perc(at(0, C.BLUE, 0.3), at(next_at, C.RED, 0.3))) == linked
 
 
-def test_member_seeing_prey_never_leaves():
+def test_member_seeing_prey_leaves_by_neither_condition_2_nor_3():
     close_twin = at(90, C.GREEN, 0.059 + 0.01)          # merge distance undercut too
     for runs in [(at(0, C.BLUE, 0.4), at(200, C.PREY, 0.4)),
                  (at(0, C.BLUE, 0.4), at(200, C.PREY, 0.4), close_twin),
