@@ -16,9 +16,11 @@ from sbot_core.experiments.headless import run_headless, timeline
 from sbot_core.experiments.inspection import inspect
 from sbot_core.experiments.lone_chain import lone_chain_sweep
 from sbot_core.controller.params import ControllerParams
-from sbot_core.experiments.scenario import chain, Placed, Scene
+from sbot_core.experiments.scenario import chain, member_state, Placed, Scene
 from sbot_core.controller.states import Condition, State
 from sbot_core.experiments.trial_spec import TrialSpec
+from sbot_core.world.params import WorldParams
+from sbot_core.world.world import World
 
 pytestmark = pytest.mark.slow     # whole trials of minutes of simulated time
 
@@ -181,3 +183,18 @@ def test_no_fragment_cut_off_from_the_nest_lives_long(strategy, seed):
     assert longest <= FRAGMENT_LIFETIME, ins.fragments
     open_at_end = [f for f in ins.fragments if f.last_step == ins.timeline.steps[-1]]
     assert all(f.duration <= FRAGMENT_LIFETIME for f in open_at_end)
+
+
+def test_a_member_cut_off_beside_the_prey_leaves_after_t_orphan():
+    """A lit member whose predecessor is gone for good, beside the prey: it sees the prey, so
+    neither condition 2 nor 3 takes it out, but cut off from the nest it is no path to the
+    prey, and condition 10 does (docs/design.md#deviations)."""
+    with World(WorldParams(), robot_count=1, seed=4, prey_distance=1.8) as world:
+        px, py = world.prey
+    r = math.hypot(px, py)
+    x, y = px * (r - 0.3) / r, py * (r - 0.3) / r       # 0.3 m short of the prey's centre
+    alone = Placed(x, y, 0.0, member_state(C.GREEN, C.BLUE, last=True))
+    t = Scene([alone], params(strategy='static'), seed=4, prey_distance=1.8).run(30.0)
+    left = first_step(t.conditions, 0, Condition.LINK_LOST)
+    assert left is not None and 19.5 <= t.times[left] <= 20.5
+    assert t.colours[left + 1, 0] == C.WHITE
