@@ -47,14 +47,18 @@ def _bends(points: np.ndarray) -> np.ndarray:
 
 
 def lone_chain_sweep(members: int, seconds: float = 300.0, g_mp_moving: float | None = None,
-                     seed: int = 1, noise: bool = True) -> LoneChainSweep:
+                     seed: int = 1, noise: bool = True,
+                     axle_length: float | None = None) -> LoneChainSweep:
     """Run a straight moving chain of `members` along +x for `seconds` [s]. `g_mp_moving` other
     than the source's 0.7 is for diagnosis only (what the tail's speed does), never a trial's;
-    so is `noise=False` (exact camera and proximity readings)."""
+    so are `noise=False` (exact camera and proximity readings) and another `axle_length` [m]
+    (how fast a robot turns)."""
     params = ControllerParams(strategy='moving', p_expl_to_chain=0.0, p_chain_to_expl=0.0)
     if g_mp_moving is not None:
         params = replace(params, g_mp_moving=g_mp_moving)
     world = WorldParams()
+    if axle_length is not None:
+        world = replace(world, axle_length=axle_length)
     if not noise:
         world = replace(world, camera_noise=CameraNoise(0.0, 0.0),
                         proximity=replace(ProximityModel(), noise_sigma=0.0))
