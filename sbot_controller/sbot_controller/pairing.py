@@ -6,7 +6,8 @@ first, and the controller steps once per scan with the proximity of the same ste
 - a scan whose proximity is there is stepped at once; otherwise it waits for it;
 - the proximity it waits for releases it;
 - a waiting scan is stepped with the latest proximity, whatever its step, when a newer scan
-  comes or after `timeout` (a free-running driver's readings need not come in pairs);
+  comes or after `timeout` (a free-running driver's readings need not come in pairs); the same
+  scan sent again is not newer, and goes on waiting;
 - a scan of the step answered last is a lock-stepped simulator asking again (a command was
   lost): it is answered again, never stepped twice. Not step 0, with which a reset world
   starts over.
@@ -75,6 +76,12 @@ class ScanProximityPairing:
         if self.last_step is not None and scan.step != 0 and scan.step == self.last_step:
             return ScanDecision(repeat=True)
         decision = ScanDecision()
+        if self._waiting is not None and self._waiting[0].step == scan.step:
+            # The same step sent again (a lock-stepped simulator asking a robot that has not
+            # answered): not a newer scan. It goes on waiting for its own proximity, from
+            # when it first came; stepping it now with another step's proximity would make a
+            # loaded ROS trial differ from the same trial headless.
+            return decision
         if self._waiting is not None:
             # A newer scan supersedes one still waiting for its proximity.
             decision.steps.append(self._pair(self._waiting[0]))

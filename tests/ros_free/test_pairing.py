@@ -68,6 +68,30 @@ def test_a_newer_scan_steps_the_waiting_one_with_the_latest_proximity_first():
     assert p.on_scan(Scan(6)).steps == [Pair(Scan(5), Prox(6)), Pair(Scan(6), Prox(6))]
 
 
+def test_the_waiting_scan_sent_again_goes_on_waiting_for_its_own_proximity():
+    """A loaded lock-stepped simulator sends a step's sensors again before the first proximity
+    has come: the scan is the same step, not a newer one, and it is stepped once, with the
+    proximity of its own step (stepping it with step 4's would break bit-equality with the
+    headless trial)."""
+    clock = FakeClock()
+    p = pairing(clock)
+    p.on_proximity(Prox(4))
+    p.on_scan(Scan(4))
+    assert p.on_scan(Scan(5)).steps == []          # Prox(5) still on its way
+    clock.ms += 500
+    again = p.on_scan(Scan(5))                      # the simulator asks again
+    assert again.steps == [] and not again.repeat and p.waiting == Scan(5)
+    assert p.on_proximity(Prox(5)) == [Pair(Scan(5), Prox(5))]
+    assert p.on_proximity(Prox(5)) == []            # the resent proximity: nothing more
+    assert p.on_scan(Scan(5)).repeat                # and a late copy of the scan is a repeat
+    # It still expires from its first arrival, not from the copy's.
+    p.on_scan(Scan(6))
+    clock.ms += int(PAIRING_TIMEOUT * 1000) - 100
+    p.on_scan(Scan(6))
+    clock.ms += 200
+    assert p.expire() == [Pair(Scan(6), Prox(5))]
+
+
 def test_a_waiting_scan_is_stepped_after_the_timeout_not_before():
     clock = FakeClock()
     p = pairing(clock)
