@@ -324,24 +324,20 @@ def cuts(timeline: Timeline, structure: ChainStructure) -> list[Cut]:
     """Every step at which lit members joined to the nest one step before are cut off, with
     what took members out of the chain at the step before (whose colours show at this step)."""
     cut = structure.in_chain[:-1] & structure.orphan[1:]          # (T - 1, N)
-    if timeline.conditions is not None:
-        leaving = np.isin(timeline.conditions, RELEASES)
+    conditions = timeline.conditions
+    if conditions is not None:
+        def causes(k: int) -> set[str]:
+            return {EVENT_KINDS[Condition(int(c))] for c in conditions[k] if c in RELEASES}
     else:
         lit = np.isin(timeline.colours, colours.CHAIN_COLOURS)
-        leaving = np.zeros_like(lit)
-        leaving[:-1] = lit[:-1] & ~lit[1:]
-    found = []
-    for k in np.flatnonzero(cut.any(axis=1)).tolist():
-        left = np.flatnonzero(leaving[k]).tolist()
-        if timeline.conditions is not None:
-            causes = sorted({EVENT_KINDS[Condition(int(timeline.conditions[k, i]))]
-                             for i in left})
-        else:
-            causes = ['unlit'] if left else []
-        found.append(Cut(int(timeline.steps[k + 1]),
-                         tuple(timeline.names[i] for i in np.flatnonzero(cut[k]).tolist()),
-                         tuple(causes) or (STRETCHED,)))
-    return found
+        went_dark = np.asarray((lit[:-1] & ~lit[1:]).any(axis=1))
+
+        def causes(k: int) -> set[str]:
+            return {'unlit'} if went_dark[k] else set()
+    return [Cut(int(timeline.steps[k + 1]),
+                tuple(timeline.names[i] for i in np.flatnonzero(cut[k]).tolist()),
+                tuple(sorted(causes(k))) or (STRETCHED,))
+            for k in np.flatnonzero(cut.any(axis=1)).tolist()]
 
 
 def _groups(adjacency: np.ndarray, orphan: np.ndarray) -> list[set[int]]:
