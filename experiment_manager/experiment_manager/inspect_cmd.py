@@ -27,6 +27,7 @@ from sbot_core.controller.states import Condition
 
 #: LED colour of each robot's bar; explorers and lost robots (WHITE) in light grey.
 BAR_COLOURS = {C.BLUE: '#2050ff', C.GREEN: '#20a040', C.RED: '#d02020', C.WHITE: '#dddddd'}
+STRAY_COLOUR = '#a0522d'           # sienna: a robot out of reach of every chain
 #: Markers of the transitions drawn on the bars (the others are not drawn).
 MARKERS = {Condition.JOINED: ('^', 'black'), Condition.LEFT: ('v', 'black'),
            Condition.MERGED: ('x', 'black'), Condition.LINK_LOST: ('X', 'magenta'),
@@ -59,8 +60,9 @@ def main(args: argparse.Namespace) -> int:
 
 
 def draw(result: Inspection, path: Path, title: str = '') -> None:
-    """Per robot a bar in its LED colour over time, black where it was an orphan, with the
-    transitions marked; below, chains and fragments over time."""
+    """Per robot a bar in its LED colour over time, black where it was an orphan and orange
+    where it was a stray, with the transitions marked; below, chains, orphans and strays over
+    time, and the cuts from the nest."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -80,13 +82,11 @@ def draw(result: Inspection, path: Path, title: str = '') -> None:
         for a, b in zip(starts.tolist(), ends.tolist()):
             bars.broken_barh([(times[a], (b - a) * dt)], (i - 0.4, 0.8),
                              facecolors=BAR_COLOURS.get(int(col[a]), 'white'))
-        orphan = result.structure.orphan[:, i]
-        change = np.flatnonzero(np.diff(orphan.astype(np.int8))) + 1
-        edges = np.concatenate([[0], change, [len(orphan)]])
-        for a, b in zip(edges[:-1].tolist(), edges[1:].tolist()):
-            if orphan[a]:
-                bars.broken_barh([(times[a], (b - a) * dt)], (i - 0.12, 0.24),
-                                 facecolors='black')
+        for mask, colour in ((result.structure.orphan, 'black'),
+                             (result.structure.stray, STRAY_COLOUR)):
+            if mask is not None:
+                bars.broken_barh([(times[a], (b - a) * dt) for a, b in _runs(mask[:, i])],
+                                 (i - 0.12, 0.24), facecolors=colour)
     if t.conditions is not None:
         for condition, (marker, colour) in MARKERS.items():
             k, robots = np.nonzero(t.conditions == condition)
@@ -95,7 +95,8 @@ def draw(result: Inspection, path: Path, title: str = '') -> None:
     bars.set_yticks(range(n), t.names)
     bars.set_ylim(-0.7, n - 0.3)
     bars.invert_yaxis()
-    legend = [Line2D([], [], color='black', lw=4, label='orphan (cut off from the nest)')]
+    legend = [Line2D([], [], color='black', lw=4, label='orphan (cut off from the nest)'),
+              Line2D([], [], color=STRAY_COLOUR, lw=4, label='stray (no chain in reach)')]
     if t.conditions is not None:
         legend += [Line2D([], [], ls='', marker=m, color=c, label=EVENT_KINDS[cond])
                    for cond, (m, c) in MARKERS.items()]
@@ -104,6 +105,12 @@ def draw(result: Inspection, path: Path, title: str = '') -> None:
     counts.step(times, result.structure.chains, where='post', label='chains', color='#2050ff')
     orphans = result.structure.orphan.sum(axis=1)
     counts.step(times, orphans, where='post', label='orphans', color='black')
+    if result.structure.stray is not None:
+        counts.step(times, result.structure.stray.sum(axis=1), where='post', label='strays',
+                    color=STRAY_COLOUR)
+    for number, cut in enumerate(result.cuts):
+        counts.axvline(cut.step * dt, color='red', lw=0.8, ls=':',
+                       label='a cut from the nest' if number == 0 else None)
     counts.fill_between(times, 0, result.structure.loop * max(1, int(orphans.max(initial=1))),
                         step='post', color='magenta', alpha=0.2, label='a loop')
     counts.set_xlabel('time [s]')
@@ -113,3 +120,9 @@ def draw(result: Inspection, path: Path, title: str = '') -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(first, end) step index of every run of True in a 1-D mask."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist()))

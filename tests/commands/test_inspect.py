@@ -59,6 +59,8 @@ def test_inspect_json_and_picture(tmp_path, capsys):
     assert experiment(['inspect', str(bag), '--json', '--picture', str(png)]) == 0
     row = json.loads(capsys.readouterr().out)
     assert row['joins'] == 2 and row['releases']['link lost'] == 1 and row['has_status']
+    # sbot_1, 0.98 m out, strays until sbot_0 lights BLUE beside it at step 11; none at the end
+    assert row['longest_stray_run'] == 1.1 and row['strays_final'] == 0
     assert png.stat().st_size > 10_000
 
 

@@ -75,6 +75,9 @@ class ChainStructure:
     orphan: np.ndarray                # bool (T, N) lit, but not reached from the nest
     branch: np.ndarray                # bool (T, N) a member with two or more successors
     loop: np.ndarray                  # bool (T,) the graph has a cycle among robots
+    #: bool (T, N) unlit, with no lit member and not the nest within d_camera (ground truth,
+    #: occlusion ignored): out of reach of every chain, lost whatever its state says.
+    stray: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -156,12 +159,27 @@ class Inspection:
             'steps_with_loop': round(float(self.structure.loop.sum()) / steps, 4),
             'chains_final': int(self.structure.chains[-1]) if len(t.steps) else 0,
         }
+        out.update(self._strays())
         if t.states is not None:
             known = t.states != UNKNOWN
             out['state_share'] = {
                 s.name.lower(): round(float(((t.states == s) & known).sum())
                                       / max(int(known.sum()), 1), 4) for s in State}
         return out
+
+    def _strays(self) -> dict:
+        """The robots out of reach of every chain: lost for good unless one comes by."""
+        stray = self.structure.stray
+        if stray is None or not len(stray):
+            return {}
+        t = self.timeline
+        at_end = np.flatnonzero(stray[-1])
+        since = trailing_run(stray, t.t_control)[at_end]
+        distance = np.hypot(*(t.positions[-1, at_end, :2] - np.asarray(t.nest)).T)
+        return {'longest_stray_run': round(longest_run(stray, t.t_control), 1),
+                'strays_final': len(at_end),
+                'strays_final_since': round(float(since.min()), 1) if len(at_end) else 0.0,
+                'strays_final_distance': [round(float(d), 2) for d in sorted(distance)]}
 
     def _cuts_by_cause(self) -> dict[str, int]:
         """How many cuts each cause made (a cut with two causes counts for both)."""
@@ -184,15 +202,18 @@ class Inspection:
         return int((into & ~np.isin(before, (State.LOST_CHAIN, State.LOST_ROBOTS))).sum())
 
 
-def chain_structure(timeline: Timeline, params: ScoringParams = ScoringParams()
-                    ) -> ChainStructure:
-    """The chain graph of every step: chains, reach from the nest, orphans, branches, loops."""
+def chain_structure(timeline: Timeline, params: ScoringParams = ScoringParams(),
+                    with_strays: bool = False) -> ChainStructure:
+    """The chain graph of every step: chains, reach from the nest, orphans, branches, loops
+    (and, with_strays, the robots out of reach of every chain: the sweeps' audit skips it)."""
     t_steps, n = timeline.colours.shape
     chains = np.zeros(t_steps, dtype=np.int64)
     in_chain = np.zeros((t_steps, n), dtype=bool)
     branch = np.zeros((t_steps, n), dtype=bool)
     loop = np.zeros(t_steps, dtype=bool)
+    stray = np.zeros((t_steps, n), dtype=bool) if with_strays else None
     nest = np.broadcast_to(np.asarray(timeline.nest, dtype=np.float64), (2,))
+    member = np.isin(timeline.colours, colours.CHAIN_COLOURS)
     block = max(1, 2 ** 19 // (n + 1) ** 2)
     for start in range(0, t_steps, block):
         part = slice(start, min(start + block, t_steps))
@@ -209,8 +230,21 @@ def chain_structure(timeline: Timeline, params: ScoringParams = ScoringParams()
         robots = adjacency[:, 1:, 1:]
         branch[part] = robots.sum(axis=2) >= 2
         loop[part] = _has_cycle(robots)
-    member = np.isin(timeline.colours, colours.CHAIN_COLOURS)
-    return ChainStructure(chains, in_chain, member & ~in_chain, branch, loop)
+        if stray is not None:
+            stray[part] = _strays(timeline.positions[part], member[part], nest, params)
+    return ChainStructure(chains, in_chain, member & ~in_chain, branch, loop, stray)
+
+
+def _strays(positions: np.ndarray, member: np.ndarray, nest: np.ndarray,
+            params: ScoringParams) -> np.ndarray:
+    """(T, N) bool: unlit robots that see neither a lit member nor the nest (the seen
+    object's surface within d_camera of the centre, as in the chain graph)."""
+    delta = positions[:, :, None, :2] - positions[:, None, :, :2]
+    sees_member = (np.hypot(delta[..., 0], delta[..., 1]) - params.r_sbot <= params.d_camera)
+    sees_member &= member[:, None, :]
+    to_nest = positions[:, :, :2] - nest
+    sees_nest = np.hypot(to_nest[..., 0], to_nest[..., 1]) - params.r_nest <= params.d_camera
+    return ~member & ~sees_member.any(axis=2) & ~sees_nest
 
 
 def longest_orphan_run(orphan: np.ndarray, t_control: float) -> float:
@@ -218,12 +252,17 @@ def longest_orphan_run(orphan: np.ndarray, t_control: float) -> float:
 
     The measure of the orphaned fragments that condition 10 ends: a robot lit as a member,
     cut off from the nest, that can never leave is an orphan until the trial ends."""
-    orphan = np.asarray(orphan, dtype=bool)
-    if not orphan.any():
+    return longest_run(orphan, t_control)
+
+
+def longest_run(mask: np.ndarray, t_control: float) -> float:
+    """[s] The longest run of one column of a (T, N) mask without a break (0 if all False)."""
+    mask = np.asarray(mask, dtype=bool)
+    if not mask.any():
         return 0.0
-    t_steps = orphan.shape[0]
-    padded = np.vstack([np.zeros((1,) + orphan.shape[1:], bool), orphan,
-                        np.zeros((1,) + orphan.shape[1:], bool)]).astype(np.int8)
+    t_steps = mask.shape[0]
+    padded = np.vstack([np.zeros((1,) + mask.shape[1:], bool), mask,
+                        np.zeros((1,) + mask.shape[1:], bool)]).astype(np.int8)
     change = np.diff(padded, axis=0)
     starts = np.argwhere(change == 1)          # (step, robot), in row-major order
     ends = np.argwhere(change == -1)
@@ -231,6 +270,16 @@ def longest_orphan_run(orphan: np.ndarray, t_control: float) -> float:
     order_e = np.lexsort((ends[:, 0], ends[:, 1]))
     runs = ends[order_e, 0] - starts[order_s, 0]
     return float(min(int(runs.max()), t_steps)) * t_control
+
+
+def trailing_run(mask: np.ndarray, t_control: float) -> np.ndarray:
+    """[s] (N,) How long each column of a (T, N) mask has been True at the last step."""
+    mask = np.asarray(mask, dtype=bool)
+    if not len(mask):
+        return np.zeros(mask.shape[1:])
+    backwards = mask[::-1]
+    steps = np.where(backwards.all(axis=0), len(mask), np.argmin(backwards, axis=0))
+    return steps * t_control
 
 
 def orphan_audit(positions, colours_, nest=(0.0, 0.0), t_control: float = 0.1,
@@ -363,7 +412,7 @@ def inspect(timeline: Timeline, params: ScoringParams | None = None) -> Inspecti
     """Events, fragments and the chain structure of a trial."""
     if params is None:
         params = ScoringParams.from_mapping(timeline.spec)
-    structure = chain_structure(timeline, params)
+    structure = chain_structure(timeline, params, with_strays=True)
     return Inspection(timeline, structure, events(timeline),
                       fragments(timeline, structure, params), cuts(timeline, structure))
 
@@ -401,6 +450,15 @@ def format_report(inspection: Inspection, with_events: bool = False,
         causes = ', '.join(f'{k} {v}' for k, v in s['cuts'].items() if v)
         lines.append(f'cuts from the nest {len(inspection.cuts)} ({causes}); members cut off '
                      f'{s["members_cut"]}')
+    if s.get('longest_stray_run'):
+        line = (f'strays (no lit member and not the nest within d_camera): longest '
+                f'{s["longest_stray_run"]:.1f} s')
+        if s['strays_final']:
+            far = s['strays_final_distance']
+            line += (f'; at the end {s["strays_final"]}, {far[0]:.2f}-{far[-1]:.2f} m from the '
+                     f'nest, each out of reach for the last {s["strays_final_since"]:.1f} s '
+                     f'or more')
+        lines.append(line)
     lines.append(f'steps with a branch {100 * s["steps_with_branch"]:.1f} %, with a loop '
                  f'{100 * s["steps_with_loop"]:.1f} %; chains at the end {s["chains_final"]}')
     if with_events:

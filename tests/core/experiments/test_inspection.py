@@ -6,7 +6,8 @@ import pytest
 from sbot_core import colours as C
 from sbot_core.experiments.headless import run_headless, timeline
 from sbot_core.experiments.inspection import (
-    format_report, inspect, longest_orphan_run, orphan_audit, timeline_from_arrays)
+    format_report, inspect, longest_orphan_run, orphan_audit, timeline_from_arrays,
+    trailing_run)
 from sbot_core.experiments.sweep import run_trial
 from sbot_core.controller.states import Condition, State
 from sbot_core.experiments.trial_spec import TrialSpec
@@ -128,6 +129,40 @@ def test_longest_orphan_run_is_per_robot_and_without_breaks():
     orphan[:, 2] = True                          # the whole trial
     assert longest_orphan_run(orphan, 0.5) == 6.0
     assert longest_orphan_run(np.zeros((5, 2), dtype=bool), 0.1) == 0.0
+
+
+def test_trailing_run_is_how_long_each_column_has_been_true_at_the_end():
+    mask = np.zeros((6, 3), dtype=bool)
+    mask[1:3, 0] = True                          # true, but not at the end
+    mask[3:, 1] = True                           # the last three steps
+    mask[:, 2] = True                            # the whole record
+    assert trailing_run(mask, 0.1).tolist() == pytest.approx([0.0, 0.3, 0.6])
+
+
+def test_strays_are_unlit_robots_out_of_reach_of_every_chain_and_of_the_nest():
+    # nest - B at 0.52 m. sbot_1 circles beside the BLUE; sbot_2 beside the nest until step
+    # 4, then 2.0 m out; sbot_3 1.5 m out the whole time; from step 8 the BLUE goes WHITE,
+    # and sbot_1, 0.60 m from the nest centre, still sees the nest.
+    poses, cols = [], []
+    for k in range(12):
+        poses.append([(0.52, 0.0), (0.52, 0.3), (0.3, 0.0) if k < 4 else (-2.0, 0.0),
+                      (0.0, 1.5)])
+        cols.append([B if k < 8 else W, W, W, W])
+    ins = inspect(timeline_from_arrays(range(12), poses, cols))
+    assert ins.structure.stray[:, 0].sum() == 0                     # lit, then sees the nest
+    assert ins.structure.stray[:, 1].sum() == 0
+    assert ins.structure.stray[:, 2].tolist() == [False] * 4 + [True] * 8
+    assert ins.structure.stray[:, 3].all()
+    s = ins.summary()
+    assert s['longest_stray_run'] == 1.2
+    assert s['strays_final'] == 2 and s['strays_final_since'] == 0.8
+    assert s['strays_final_distance'] == [1.5, 2.0]
+    assert 'strays (no lit member and not the nest within d_camera): longest 1.2 s; at the ' \
+        'end 2, 1.50-2.00 m from the nest' in format_report(ins)
+    # a robot 0.55 m from a lit member's centre sees its surface (d_camera 0.50 + r_sbot)
+    near = inspect(timeline_from_arrays(range(2), [[(0.52, 0.0), (1.07, 0.0)]] * 2,
+                                        [[B, W]] * 2))
+    assert not near.structure.stray.any() and 'strays' not in format_report(near)
 
 
 @pytest.mark.slow
