@@ -60,7 +60,7 @@ def main(args: argparse.Namespace) -> int:
 
 
 def draw(result: Inspection, path: Path, title: str = '') -> None:
-    """Per robot a bar in its LED colour over time, black where it was an orphan and orange
+    """Per robot a bar in its LED colour over time, black where it was an orphan and brown
     where it was a stray, with the transitions marked; below, chains, orphans and strays over
     time, and the cuts from the nest."""
     import matplotlib
