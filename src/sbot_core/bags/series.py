@@ -170,6 +170,7 @@ def read_timeline(bag_path):
     found = read_statuses(bag_path, series)
     states, conditions = (None, None) if found is None else found
     params = ScoringParams.from_mapping(series.spec)
+    prey = tuple(series.prey[np.argmax(series.has_prey)]) if series.trial_has_prey else None
     return Timeline(series.steps, series.positions, series.colours, series.names,
                     tuple(series.nest[0]), states, conditions, params.t_control,
-                    dict(series.spec))
+                    dict(series.spec), prey)

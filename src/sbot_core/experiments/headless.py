@@ -126,4 +126,4 @@ def timeline(result: HeadlessResult):
     return timeline_from_arrays(rec.steps, rec.poses, rec.colours, states=rec.states,
                                 conditions=rec.conditions, nest=result.nest,
                                 t_control=result.spec.controller_params().t_control,
-                                spec=result.spec.to_dict())
+                                spec=result.spec.to_dict(), prey=result.prey)

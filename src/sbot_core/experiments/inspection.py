@@ -55,6 +55,7 @@ class Timeline:
     conditions: np.ndarray | None = None
     t_control: float = 0.1            # [s]
     spec: dict = field(default_factory=dict)
+    prey: tuple[float, float] | None = None   # [m] None in chain formation
 
     @property
     def robot_count(self) -> int:
@@ -75,8 +76,9 @@ class ChainStructure:
     orphan: np.ndarray                # bool (T, N) lit, but not reached from the nest
     branch: np.ndarray                # bool (T, N) a member with two or more successors
     loop: np.ndarray                  # bool (T,) the graph has a cycle among robots
-    #: bool (T, N) unlit, with no lit member and not the nest within d_camera (ground truth,
-    #: occlusion ignored): out of reach of every chain, lost whatever its state says.
+    #: bool (T, N) unlit, with no lit member, not the nest and not the prey within d_camera
+    #: (ground truth, occlusion ignored): out of reach of every chain, lost whatever its state
+    #: says (a robot that has found the prey is not).
     stray: np.ndarray | None = None
 
 
@@ -231,20 +233,25 @@ def chain_structure(timeline: Timeline, params: ScoringParams = ScoringParams(),
         branch[part] = robots.sum(axis=2) >= 2
         loop[part] = _has_cycle(robots)
         if stray is not None:
-            stray[part] = _strays(timeline.positions[part], member[part], nest, params)
+            stray[part] = _strays(timeline.positions[part], member[part], nest,
+                                  timeline.prey, params)
     return ChainStructure(chains, in_chain, member & ~in_chain, branch, loop, stray)
 
 
 def _strays(positions: np.ndarray, member: np.ndarray, nest: np.ndarray,
-            params: ScoringParams) -> np.ndarray:
-    """(T, N) bool: unlit robots that see neither a lit member nor the nest (the seen
+            prey: tuple[float, float] | None, params: ScoringParams) -> np.ndarray:
+    """(T, N) bool: unlit robots that see no lit member, nor the nest, nor the prey (the seen
     object's surface within d_camera of the centre, as in the chain graph)."""
     delta = positions[:, :, None, :2] - positions[:, None, :, :2]
     sees_member = (np.hypot(delta[..., 0], delta[..., 1]) - params.r_sbot <= params.d_camera)
     sees_member &= member[:, None, :]
     to_nest = positions[:, :, :2] - nest
     sees_nest = np.hypot(to_nest[..., 0], to_nest[..., 1]) - params.r_nest <= params.d_camera
-    return ~member & ~sees_member.any(axis=2) & ~sees_nest
+    stray = ~member & ~sees_member.any(axis=2) & ~sees_nest
+    if prey is not None:
+        to_prey = positions[:, :, :2] - np.asarray(prey, dtype=np.float64)
+        stray &= np.hypot(to_prey[..., 0], to_prey[..., 1]) - params.r_prey > params.d_camera
+    return stray
 
 
 def longest_orphan_run(orphan: np.ndarray, t_control: float) -> float:
@@ -451,7 +458,7 @@ def format_report(inspection: Inspection, with_events: bool = False,
         lines.append(f'cuts from the nest {len(inspection.cuts)} ({causes}); members cut off '
                      f'{s["members_cut"]}')
     if s.get('longest_stray_run'):
-        line = (f'strays (no lit member and not the nest within d_camera): longest '
+        line = (f'strays (no lit member, nest or prey within d_camera): longest '
                 f'{s["longest_stray_run"]:.1f} s')
         if s['strays_final']:
             far = s['strays_final_distance']
@@ -484,7 +491,7 @@ def format_report(inspection: Inspection, with_events: bool = False,
 
 def timeline_from_arrays(steps: Iterable[int], poses, colours_, names=None, states=None,
                          conditions=None, nest=(0.0, 0.0), t_control: float = 0.1,
-                         spec: dict | None = None) -> Timeline:
+                         spec: dict | None = None, prey=None) -> Timeline:
     """A Timeline from plain arrays (poses (T, N, 2 or 3)); states/conditions may cover one
     step fewer (the last step was not answered): the state then carries on, as a bag's statuses
     are read (bags.series), and the condition is NONE."""
@@ -508,4 +515,5 @@ def timeline_from_arrays(steps: Iterable[int], poses, colours_, names=None, stat
         return array[:t_steps]
 
     return Timeline(steps, positions, cols, names, tuple(nest), padded(states, None),
-                    padded(conditions, Condition.NONE), float(t_control), dict(spec or {}))
+                    padded(conditions, Condition.NONE), float(t_control), dict(spec or {}),
+                    None if prey is None else (float(prey[0]), float(prey[1])))

@@ -157,8 +157,12 @@ def test_strays_are_unlit_robots_out_of_reach_of_every_chain_and_of_the_nest():
     assert s['longest_stray_run'] == 1.2
     assert s['strays_final'] == 2 and s['strays_final_since'] == 0.8
     assert s['strays_final_distance'] == [1.5, 2.0]
-    assert 'strays (no lit member and not the nest within d_camera): longest 1.2 s; at the ' \
+    assert 'strays (no lit member, nest or prey within d_camera): longest 1.2 s; at the ' \
         'end 2, 1.50-2.00 m from the nest' in format_report(ins)
+    # a robot by the prey has found it: not a stray (sbot_3, 0.1 m from the prey's centre)
+    by_prey = inspect(timeline_from_arrays(range(12), poses, cols, prey=(0.0, 1.6)))
+    assert not by_prey.structure.stray[:, 3].any()
+    assert by_prey.structure.stray[:, 2].tolist() == [False] * 4 + [True] * 8
     # a robot 0.55 m from a lit member's centre sees its surface (d_camera 0.50 + r_sbot)
     near = inspect(timeline_from_arrays(range(2), [[(0.52, 0.0), (1.07, 0.0)]] * 2,
                                         [[B, W]] * 2))
